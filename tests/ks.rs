@@ -2,7 +2,7 @@
 //! tests, and the statistic from samples.
 
 use crate::common::reference;
-use rngharness::stats::{ecdf, kolmogorov, ks, smirnov, tables};
+use rngharness::stats::{ecdf, kolmogorov, ks, ks_table, smirnov, tables};
 
 /// Relative tolerance for every reference value ≥ 1e-300 (the acceptance target of the
 /// issue: 1e-12). The references carry ~25 digits, so this measures our error alone.
@@ -121,6 +121,82 @@ fn two_sided_rows(slow: bool) {
         }
     }
     tally.finish(&format!("ks_two_sided (slow rows: {slow})"));
+}
+
+/// Relative error allowed for the tabulated Pelz–Good remainder against the exact
+/// recursion, in either tail: the fit's residuals are ≤ 1.4e-14 and the exact recursion
+/// itself is ~1e-14 at these n; a tenth of the acceptance target leaves room for both.
+const TABLE_TOL: f64 = 1e-13;
+
+/// Fixed-seed points (x, n) in every panel of the table, with n from the panel's smallest
+/// up to `n_max`.
+fn table_points(per_panel: usize, n_cap: f64, seed: u64) -> Vec<(u64, f64)> {
+    let mut st = seed;
+    let mut rnd = || {
+        st = st
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (st >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut pts = Vec::new();
+    for (lo, hi, n_min) in ks_table::domain() {
+        let (a, b) = ((n_min as f64).ln(), n_cap.max(n_min as f64).ln());
+        for _ in 0..per_panel {
+            let x = lo + (hi - lo) * rnd();
+            let n = (a + (b - a) * rnd()).exp().round() as u64;
+            pts.push((n, x / (n as f64).sqrt()));
+        }
+    }
+    pts
+}
+
+fn check_table(pts: &[(u64, f64)]) {
+    let mut worst = 0.0f64;
+    for &(n, d) in pts {
+        let (tc, ts) = ks_table::ln_tails(n, d).expect("inside the table's domain");
+        let (c, s) = ks::method::poisson_recursion(n, d);
+        let e = (tc - c).exp_m1().abs().max((ts - s).exp_m1().abs());
+        worst = worst.max(e);
+        assert!(
+            e <= TABLE_TOL,
+            "n={n} d={d}: table {tc}/{ts}, exact {c}/{s}, err {e:.2e}"
+        );
+    }
+    println!(
+        "table vs exact recursion: {} points, worst {worst:.2e}",
+        pts.len()
+    );
+}
+
+/// The tabulated remainder reproduces the exact recursion it was fitted to, between the
+/// fit's nodes (so a stale or hand-edited table fails here), at small n.
+#[test]
+fn table_matches_the_exact_recursion() {
+    check_table(&table_points(6, 2500.0, 7));
+}
+
+/// The same over n up to 10^5 (about 10 s in release):
+/// `cargo test --release --test tests ks::table_matches_the_exact_recursion_to_1e5 -- --ignored`.
+#[test]
+#[ignore]
+fn table_matches_the_exact_recursion_to_1e5() {
+    check_table(&table_points(12, 1e5, 11));
+}
+
+/// The table is used exactly where the exact methods are slow: the centre at large n.
+#[test]
+fn table_covers_the_slow_centre() {
+    for &(n, x) in &[
+        (1000u64, 1.0),
+        (10_000, 0.4),
+        (100_000, 2.2),
+        (1_000_000, 0.9),
+    ] {
+        assert!(ks_table::covers(n, x / (n as f64).sqrt()), "n={n} x={x}");
+    }
+    for &(n, x) in &[(500u64, 1.0), (100_000, 2.3), (1000, 0.4)] {
+        assert!(!ks_table::covers(n, x / (n as f64).sqrt()), "n={n} x={x}");
+    }
 }
 
 #[test]

@@ -30,7 +30,7 @@
 
 use crate::Result;
 use crate::stats::smirnov::{self, ln_factorial_over_power, ln_one_minus_exp, nd_exact};
-use crate::stats::{PValue, kolmogorov};
+use crate::stats::{PValue, kolmogorov, ks_table};
 
 /// From this n·d² on, sf = 2·P(D_n^+ ≥ d): the chance of crossing both boundaries is
 /// below e^(−6nd²) = 9e-14 of the sf (Brownian-bridge estimate, confirmed against the
@@ -48,6 +48,13 @@ pub const EXACT_MAX_N: u64 = 100_000;
 /// Above [`EXACT_MAX_N`], the matrix power is still used in the lower tail while it costs
 /// at most this many flops (~20 ms); Pelz–Good beyond.
 const MATRIX_BUDGET: f64 = 1e8;
+
+/// The exact methods are preferred while they cost at most this much (cost-model units of
+/// `ln_tails`; measured ≈ 0.4 ms for the matrix, ≈ 0.45 ms for the recursion); beyond it
+/// the tabulated correction [`ks_table`] takes over where it covers (n, d).
+const FAST_MATRIX_FLOPS: f64 = 4e6;
+/// See [`FAST_MATRIX_FLOPS`].
+const FAST_RECURSION_FLOPS: f64 = 1e6;
 
 /// Poisson terms kept per unit step of the recursion: 1/23! = 4e-23, far below rounding.
 const KTRUNC: usize = 22;
@@ -87,6 +94,11 @@ fn ln_tails(n: u64, d: f64) -> (f64, f64) {
     let matrix_ok = nd2 <= MATRIX_MAX_ND2
         && matrix_cost < recursion_cost
         && (n <= EXACT_MAX_N || matrix_cost <= MATRIX_BUDGET);
+    let exact_fast =
+        (matrix_ok && matrix_cost <= FAST_MATRIX_FLOPS) || recursion_cost <= FAST_RECURSION_FLOPS;
+    if !exact_fast && let Some(t) = ks_table::ln_tails(n, d) {
+        return t;
+    }
     if matrix_ok {
         let lc = method::durbin_matrix(n, d);
         return (lc, ln_one_minus_exp(lc));
