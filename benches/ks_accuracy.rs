@@ -6,7 +6,7 @@
 
 use plotters::prelude::*;
 use rngharness::stats::ks::{self, method};
-use rngharness::stats::{ecdf, kolmogorov};
+use rngharness::stats::{ecdf, kolmogorov, ks_table};
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -90,6 +90,7 @@ fn methods() -> Vec<Method> {
                 (lc, (-lc.exp()).ln_1p())
             })
         }),
+        ("table", ks_table::ln_tails),
         ("pelz_good", |n, d| Some(method::pelz_good(n, d))),
         ("2·smirnov", |n, d| Some(method::two_smirnov(n, d))),
         ("asymptotic", |n, d| Some(method::asymptotic(n, d))),
@@ -164,15 +165,33 @@ fn main() {
         "kolmogorov::sf + cdf: {:?} per evaluation (target < 1 µs)",
         t / (2 * xs.len() as u32)
     );
-    for &n in &[1_000u64, 10_000, 100_000] {
-        for &x in &[0.5, 1.36, 2.5] {
+    // One p-value for n ≤ 10^5 in < 1 ms: the slowest d per n over a grid of x = √n·d
+    // from the support edge to the far upper tail (44 values, geometric, 0.01 … 40).
+    println!("ks::pvalue, slowest over x = √n·d ∈ [0.01, 40] (44 values; target < 1 ms):");
+    let grid: Vec<f64> = (0..44)
+        .map(|i| 0.01 * (4000.0f64).powf(i as f64 / 43.0))
+        .collect();
+    for &n in &[
+        10u64, 100, 300, 1_000, 2_000, 5_000, 10_000, 20_000, 50_000, 100_000,
+    ] {
+        let (mut worst, mut at, mut over) = (Duration::ZERO, 0.0, 0);
+        for &x in &grid {
             let d = x / (n as f64).sqrt();
+            if d >= 1.0 {
+                continue;
+            }
             let t = time(|| {
                 let p = ks::pvalue(n, d).unwrap();
                 (p.ln_p(), 0.0)
             });
-            println!("ks::pvalue n = {n:>6}, d = {x}/√n: {t:?} (target < 1 ms)");
+            if t > Duration::from_millis(1) {
+                over += 1;
+            }
+            if t > worst {
+                (worst, at) = (t, x);
+            }
         }
+        println!("  n = {n:>6}: slowest {worst:>12?} at x = {at:.3}; {over} grid points over 1 ms");
     }
     let mut s: u64 = 1;
     let mut u: Vec<f64> = (0..10_000_000)
@@ -222,7 +241,17 @@ fn plot(points: &BTreeMap<&str, Vec<(f64, f64, u64)>>) -> Result<(), Box<dyn std
         .x_desc("time per evaluation [s]")
         .y_desc("max relative error (per n and regime)")
         .draw()?;
-    let colours = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+    let colours = [
+        RED,
+        BLUE,
+        GREEN,
+        MAGENTA,
+        CYAN,
+        BLACK,
+        RGBColor(230, 140, 0),
+        RGBColor(120, 60, 160),
+        RGBColor(120, 120, 120),
+    ];
     for (i, (name, pts)) in points.iter().enumerate() {
         let c = colours[i % colours.len()];
         chart
