@@ -11,17 +11,16 @@
 //! | d ≥ 1 − 1/n | sf = 2(1 − d)^n (exact formula) | ≤ 1e-15 |
 //! | d ≥ ½, or n·d² ≥ [`UPPER_ND2`] | sf = 2·P(D_n^+ ≥ d) (Birnbaum–Tingey, [`crate::stats::smirnov`]); exact for d ≥ ½, otherwise the neglected intersection is below e^(−6nd²) ≤ 1e-13 relative | ≤ 5.7e-13 (n = 10^5), ≤ 1.7e-13 (n ≤ 2000) |
 //! | n·d² ≤ [`MATRIX_MAX_ND2`] and the matrix is cheaper | Durbin matrix power ([`method::durbin_matrix`]); sf = 1 − cdf ≥ 0.7 | ≤ 6.4e-13 (n = 10^5), ≤ 1.2e-13 (n ≤ 10^4) |
+//! | the exact methods below would cost more than ~0.4 ms and x = √n·d ∈ [0.3, 2.25) (n ≥ 700…4000 by panel) | Pelz–Good plus a tabulated 1/n² remainder fitted to the exact recursion ([`ks_table`]) | ≤ 6e-14 against the recursion (n ≤ 3·10^5 sampled), ≤ 1.8e-15 on the reference rows it serves |
 //! | otherwise, n ≤ [`EXACT_MAX_N`] | exact Poisson-process recursion with the sf summed from first crossings ([`method::poisson_recursion`]) | ≤ 1e-14 (n ≤ 10^4), ≤ 6.3e-13 (n = 10^5) |
-//! | otherwise, n > [`EXACT_MAX_N`] | Pelz–Good expansion to n^(−3/2) ([`method::pelz_good`]), or the matrix in the lower tail while it costs ≤ 1e8 flops | Pelz–Good: 4.7e-11 at n = 10^5 (centre rows), scaling as 1/n², so ≈ 5e-13 from n = 10^6 |
+//! | otherwise, n > [`EXACT_MAX_N`] | the Durbin matrix in the lower tail while it costs ≤ 1e8 flops, Pelz–Good beyond ([`method::pelz_good`]) | Pelz–Good: ≈ 0.3/n² |
 //!
-//! Cost (release, `cargo bench --bench ks_accuracy`): edges ~0.3 µs; the upper tail
-//! (2·Birnbaum–Tingey) ~50 ns per term, 0.06 ms at n = 1000, 0.7 ms at n = 10^4, 7 ms at
-//! n = 10^5; the exact recursion is O(n·a·K) with K = 22, i.e. O(n^1.5) at a fixed
-//! quantile: one p-value at d = 1.36/√n takes 0.93 ms at n = 1000, 21 ms at n = 10^4 and
-//! 0.58 s at n = 10^5. **The 1 ms budget is missed for 10^3 < n ≤ 10^5 with
-//! 0.25 ≲ n·d² < 5**: no method we have is both that fast and 1e-12 accurate there
-//! (Pelz–Good is 1e-7 at n = 10^4). The recursion's sf is not log-scaled, so it is used
-//! only where the sf is ≥ ~1e-5 (n·d² < 5).
+//! Cost (release, `cargo bench --bench ks_accuracy`): edges ~0.3 µs; the table ~1 µs; the
+//! upper tail (2·Birnbaum–Tingey) ~50 ns per term, 0.06 ms at n = 1000, 0.7 ms at n = 10^4,
+//! 7 ms at n = 10^5; the exact recursion is O(n·a·K) with K = 22, i.e. O(n^1.5) at a fixed
+//! quantile (0.93 ms at n = 1000, 21 ms at n = 10^4, 0.58 s at n = 10^5 at d = 1.36/√n),
+//! which is why the table takes over the centre from n ≈ 700. The recursion's sf is not
+//! log-scaled, so it is used only where the sf is ≥ ~1e-5 (n·d² < 5).
 //!
 //! # Domain
 //! n ≥ 1 and d ∈ [0, 1]; n = 0, NaN and d outside [0, 1] are errors. The distribution has
@@ -301,6 +300,11 @@ pub mod method {
     /// landing in state s) × (Poisson probability of reaching N(n) = n from s): only
     /// non-negative terms, so neither tail is a difference. Rescaled by powers of two so
     /// nothing underflows. Cost n·(m·K + K²/2), m = 2⌈nd⌉ − 1, K = 22.
+    ///
+    /// Regime: n·d² < [`UPPER_ND2`] (where it is used). The sf accumulator is a plain sum
+    /// of per-step terms, not log-scaled, so in the far upper tail (sf below ~1e-300, e.g.
+    /// n·d² ≳ 350) it underflows to ln 0 = −∞ while the cdf stays exact; use
+    /// [`two_smirnov`] there.
     pub fn poisson_recursion(n: u64, d: f64) -> (f64, f64) {
         let (k, h, g) = split(n, d);
         let m = 2 * k - 1;
