@@ -1081,8 +1081,19 @@ mod timing {
         }
         println!("n, n*d^2, ln_sf_bt [us], ks::sf [us], ln_sf_bt, ks::sf");
         for &n in &[1_000u64, 10_000, 100_000, 1_000_000, 10_000_000] {
-            for &x in &[0.5f64, 2.0, 5.0, 20.0, 200.0, 2000.0] {
-                let d = (x / n as f64).sqrt();
+            let nf = n as f64;
+            // The n·d² grid, then d = 0.75 and 0.9 (the window path), given as n·d².
+            for &x in &[
+                0.5f64,
+                2.0,
+                5.0,
+                20.0,
+                200.0,
+                2000.0,
+                0.5625 * nf,
+                0.81 * nf,
+            ] {
+                let d = (x / nf).sqrt();
                 if d >= 1.0 {
                     continue;
                 }
