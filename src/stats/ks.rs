@@ -9,15 +9,16 @@
 //! | a ≤ ½ | cdf = 0, sf = 1 (exact) | exact |
 //! | ½ < a ≤ 1 | Ruben–Gambino: cdf = n!/n^n·(2a − 1)^n, 2a − 1 from the exact a | ≤ 1e-15 |
 //! | d ≥ 1 − 1/n | sf = 2(1 − d)^n (exact formula) | ≤ 1e-15 |
-//! | d ≥ ½, or n·d² ≥ [`UPPER_ND2`] | sf = 2·P(D_n^+ ≥ d) (Birnbaum–Tingey, [`crate::stats::smirnov`]); exact for d ≥ ½, otherwise the neglected intersection is below e^(−6nd²) ≤ 1e-13 relative | ≤ 5.7e-13 (n = 10^5), ≤ 1.7e-13 (n ≤ 2000) |
+//! | d ≥ ½, or n·d² ≥ [`UPPER_ND2`] | sf = 2·P(D_n^+ ≥ d) (Birnbaum–Tingey, [`crate::stats::smirnov`]); exact for d ≥ ½, otherwise the neglected intersection is below e^(−6nd²) ≤ 1e-13 relative | ≤ 2.3e-13 (n = 10^5), ≤ 3.4e-13 (n = 10^4; ~3 ulp of ln sf), ≤ 1.2e-13 (n ≤ 2000) |
 //! | n·d² ≤ [`MATRIX_MAX_ND2`] and the matrix is cheaper | Durbin matrix power ([`method::durbin_matrix`]); sf = 1 − cdf ≥ 0.7 | ≤ 6.4e-13 (n = 10^5), ≤ 1.2e-13 (n ≤ 10^4) |
 //! | the exact methods below would cost more than ~0.4 ms and x = √n·d ∈ [0.3, 2.25) (n ≥ 700…4000 by panel) | Pelz–Good plus a tabulated 1/n² remainder fitted to the exact recursion ([`ks_table`]) | ≤ 6e-14 against the recursion (n ≤ 3·10^5 sampled), ≤ 1.8e-15 on the reference rows it serves |
 //! | otherwise, n ≤ [`EXACT_MAX_N`] | exact Poisson-process recursion with the sf summed from first crossings ([`method::poisson_recursion`]) | ≤ 1e-14 (n ≤ 10^4), ≤ 6.3e-13 (n = 10^5) |
 //! | otherwise, n > [`EXACT_MAX_N`] | the Durbin matrix in the lower tail while it costs ≤ 1e8 flops, Pelz–Good beyond ([`method::pelz_good`]) | Pelz–Good: ≈ 0.3/n² |
 //!
 //! Cost (release, `cargo bench --bench ks_accuracy`): edges ~0.3 µs; the table ~1 µs; the
-//! upper tail (2·Birnbaum–Tingey) ~50 ns per term, 0.06 ms at n = 1000, 0.7 ms at n = 10^4,
-//! 7 ms at n = 10^5; the exact recursion is O(n·a·K) with K = 22, i.e. O(n^1.5) at a fixed
+//! upper tail (2·Birnbaum–Tingey) 5–9 µs once n·d ≳ 100 (its sum is then a trapezoid
+//! integral of ~60–160 terms), ≤ 55 µs below that and up to 50 µs at d ≥ 0.75 for
+//! n ≤ 10^5; the exact recursion is O(n·a·K) with K = 22, i.e. O(n^1.5) at a fixed
 //! quantile (0.93 ms at n = 1000, 21 ms at n = 10^4, 0.58 s at n = 10^5 at d = 1.36/√n),
 //! which is why the table takes over the centre from n ≈ 700. The recursion's sf is not
 //! log-scaled, so it is used only where the sf is ≥ ~1e-5 (n·d² < 5).
