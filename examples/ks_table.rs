@@ -29,57 +29,31 @@ struct Spec {
     deg: usize,
 }
 
+/// A panel fitted with 10 values of n up to 2·10^4 (9 when it starts at n = 4000) and a
+/// degree-4 polynomial in s.
+const fn spec(x_lo: f64, x_hi: f64, sf: bool, n_lo: u64, nx: usize) -> Spec {
+    let nn = if n_lo >= 4000 { 9 } else { 10 };
+    Spec {
+        x_lo,
+        x_hi,
+        sf,
+        n_lo,
+        n_hi: 20_000,
+        nx,
+        nn,
+        deg: 4,
+    }
+}
+
+/// The median of H (`kolmogorov::MEDIAN`): below it the cdf is the small tail.
+const MEDIAN: f64 = 0.827_573_555_189_907_7;
+
 const SPECS: &[Spec] = &[
-    Spec {
-        x_lo: 0.30,
-        x_hi: 0.50,
-        sf: false,
-        n_lo: 4000,
-        n_hi: 20000,
-        nx: 28,
-        nn: 9,
-        deg: 4,
-    },
-    Spec {
-        x_lo: 0.50,
-        x_hi: 0.827_573_555_189_907_7,
-        sf: false,
-        n_lo: 1000,
-        n_hi: 20000,
-        nx: 24,
-        nn: 10,
-        deg: 4,
-    },
-    Spec {
-        x_lo: 0.827_573_555_189_907_7,
-        x_hi: 1.4,
-        sf: true,
-        n_lo: 700,
-        n_hi: 20000,
-        nx: 24,
-        nn: 10,
-        deg: 4,
-    },
-    Spec {
-        x_lo: 1.4,
-        x_hi: 2.0,
-        sf: true,
-        n_lo: 700,
-        n_hi: 20000,
-        nx: 24,
-        nn: 10,
-        deg: 4,
-    },
-    Spec {
-        x_lo: 2.0,
-        x_hi: 2.25,
-        sf: true,
-        n_lo: 700,
-        n_hi: 20000,
-        nx: 20,
-        nn: 10,
-        deg: 4,
-    },
+    spec(0.30, 0.50, false, 4000, 28),
+    spec(0.50, MEDIAN, false, 1000, 24),
+    spec(MEDIAN, 1.4, true, 700, 24),
+    spec(1.4, 2.0, true, 700, 24),
+    spec(2.0, 2.25, true, 700, 20),
 ];
 
 fn nodes(sp: &Spec) -> Vec<f64> {
