@@ -8,6 +8,7 @@ pub mod discrete;
 pub mod ecdf;
 pub mod kolmogorov;
 pub mod ks;
+pub mod ks_perron;
 pub mod pvalue;
 pub mod smirnov;
 pub mod special;
