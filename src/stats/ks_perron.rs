@@ -14,10 +14,13 @@
 //!
 //! with right/left eigenvectors r_j, l_j. The ratios (μ_j/μ_1)^n are close to their
 //! Brownian-bridge values exp(−(j² − 1)π²/(8x²)), x = √n·d (measured within a few per cent),
-//! and the couplings to the centre are measured as c_j/c_1 ≈ ±1 for odd j and ≲ 1.1/(n·d)²
-//! for even j; modes are added until the first dropped one is estimated below 1e-17 of
-//! the result: one mode up to x ≈ 0.31, two up to 0.50, three up to 0.69, four up to
-//! [`X_MAX`] (all m modes when m is that small: then the sum is complete). So
+//! and the couplings to the centre are measured as c_j/c_1 ≈ +1 for odd j and ≈ −0.27/a²
+//! (j = 2), −1.1/a² (j = 4) for even j, a = n·d (the chain is not symmetric, so the even
+//! modes do touch the centre, weakly); modes are added until the first dropped one is
+//! estimated below 1e-17 of the result (with the even couplings taken as 2/a²): one mode
+//! up to x ≈ 0.31, two up to 0.50, three up to 0.69 … and all m modes when m is that small
+//! (the sum is then complete). One mode alone would be within 1e-13 up to x ≈ 0.43 at
+//! n = 10^5 (the second mode's term is ~1.5e-13 at x = 0.45). So
 //!
 //! ln P = n·ln(μ_1/e) + ln c_1 + ln(1 + Σ_{j≥2} (μ_j/μ_1)^n·c_j/c_1) − ln P(Poisson(n) = n).
 //!
@@ -34,30 +37,42 @@
 //! modes need only double precision (their terms are ≤ 4e-5 of the result).
 //!
 //! # Accuracy (measured; ignored tests `sweep` and `points` below)
-//! * Against an independent 50-digit decimal computation of the same eigen-expansion (full
-//!   matrix, no band truncation) at n = 10^4 … 10^6, x = 0.05 … 0.3: |Δ ln P| ≤ 1 ulp of
-//!   ln P (≤ 5.7e-14 at ln P ≈ −480; ≤ 4e-15 for |ln P| < 30).
-//! * Against `durbin_matrix` (x = 0.03 … 0.8, 8 points per 0.1 of x, h varied): n ≤ 1000:
-//!   ≤ 7e-15; n = 5000: ≤ 3.4e-14; n = 10^4: ≤ 6.2e-14 (the reference's own error grows the
-//!   same way: it is 6e-13 at n = 10^5, where this module agrees with the 50-digit values).
-//!   This checks the truncation of the mode sum up to [`X_MAX`].
-//! * |Δ ln P| is the relative error of P; for P < 1e-300 the relative error of ln P is
-//!   ~1e-16.
+//! |Δ ln P| is the relative error of P (for P < 1e-300 the relative error of ln P is
+//! quoted instead).
+//! * Against an independent 50-digit decimal computation of the leading term (full
+//!   matrix, no band truncation; the other modes are < 1e-17 there) at n = 10^4 … 10^6,
+//!   x = 0.05 … 0.3: ≤ 1 ulp of ln P (5.7e-14 at ln P ≈ −480, ≤ 3.6e-15 for |ln P| < 30).
+//!   Without the double-double correction of the vectors it was up to 7.8e-14 off.
+//!   With modes 2 … 4 added in the same precision (deflated iteration): n = 10^5,
+//!   x = 0.5 and 0.7, n = 10^4, x = 0.79: ≤ 9e-16.
+//! * Against `durbin_matrix` for x = 0.03 … 0.8 (8 points per 0.1 of x, n·d's fractional
+//!   part varied): n = 3 … 64 on a fine grid ≤ 2e-14; n ≤ 2000 ≤ 1.4e-14 for x ≥ 0.1 and
+//!   ≤ 1 ulp below; n = 5000, 10^4 ≤ 6.3e-14 for x ≥ 0.1 (≤ 1.3e-13 = 3 ulp at x < 0.1,
+//!   ln P ≈ −460). At n = 2·10^4, 5·10^4, 10^5 the difference is ≤ 1.3e-13, 3.2e-13,
+//!   6.6e-13, flat in x: the reference's own error (its documented 6.4e-13 at n = 10^5),
+//!   since this module matches the 50-digit values there. This checks the truncation of
+//!   the mode sum over the whole range: e.g. the second mode is 4e-12 of P at n = 10^5,
+//!   x = 0.5, and the third 1.8e-9 at x = 0.7.
 //!
-//! # Cost (release, one call)
-//! n = 10^4: 8 µs (x = 0.05) … 50 µs (x = 0.3) … 0.35 ms (x = 0.79); n = 10^5: 24 µs
-//! (x = 0.05) … 0.2 ms (x = 0.3) … 0.8 ms (x = 0.79); n = 10^6: 0.08 ms (x = 0.05) …
-//! 0.6 ms (x = 0.3) … 2.7 ms (x = 0.79). Linear in m and in the number of modes.
+//! # Cost (release, one call; `timing` below)
+//! | n | x = 0.05 | 0.1 | 0.2 | 0.3 | 0.4 | 0.5 | 0.6 | 0.7 | 0.79 |
+//! | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |
+//! | 10^4 | 7 µs | 12 µs | 24 µs | 36 µs | 70 µs | 89 µs | 0.14 ms | 0.14 ms | 0.24 ms |
+//! | 10^5 | 18 µs | 37 µs | 76 µs | 99 µs | 0.20 ms | 0.29 ms | 0.40 ms | 0.47 ms | 0.54 ms |
+//! | 10^6 | 61 µs | 0.12 ms | 0.27 ms | 0.36 ms | 0.76 ms | 0.93 ms | 1.4 ms | 1.6 ms | 1.8 ms |
+//!
+//! Linear in m and in the number of modes (1 up to x ≈ 0.31, 2 up to 0.50, then 3; 4 only
+//! where a = n·d is small enough for the even-mode coupling to matter).
 //!
 //! # Range
-//! [`ln_cdf`] returns `None` unless 1 < n·d, d < ½, x = √n·d ≤ [`X_MAX`] and m ≤
-//! [`M_MAX`] (and if an iteration fails its checks, which was never observed).
+//! [`ln_cdf`] returns `None` unless n·d ≥ 1, d < ½, x = √n·d ≤ [`X_MAX`] and m ≤
+//! [`M_MAX`], or if an iteration fails its checks (not seen in the sweeps).
 
 use crate::stats::smirnov::{ln_dpois, ln_one_minus_exp, nd_exact};
 use std::f64::consts::PI;
 
 /// Largest x = √n·d accepted: up to here four modes leave the fifth below 1e-20, and the
-/// cdf is ≤ 0.45, so the sf 1 − cdf loses nothing.
+/// cdf is ≤ 0.46, so the sf 1 − cdf loses nothing.
 pub const X_MAX: f64 = 0.8;
 
 /// Largest matrix order m = 2⌈n·d⌉ − 1 accepted (memory and time are linear in m: ~5 ms
@@ -803,9 +818,29 @@ mod tests {
         (1_000_000, 2e-4, -2.826_373_375_004_792_621e1),
     ];
 
+    /// (n, d, ln P(D_n ≤ d)) at x = 0.5, 0.7, 0.79 from the same script with modes 2 … J
+    /// added (deflated two-sided Rayleigh-quotient iteration in 50 digits), and the terms
+    /// (μ_j/μ_1)^n·c_j/c_1 it found: n = 10^5, x = 0.5 (J = 3): −4.198e-12, 7.8e-18;
+    /// x = 0.7 (J = 4): −2.963e-9, 1.842e-9, −9e-22; n = 10^4, x = 0.79 (J = 4): −1.191e-7,
+    /// 1.444e-7, −2.6e-17. So these check the mode sum, not just the leading term.
+    #[allow(clippy::excessive_precision)]
+    const HIGH_PRECISION_MODES: [(u64, f64, f64); 3] = [
+        (
+            100_000,
+            1.581_138_830_084_189_5e-3,
+            -3.313_406_328_260_623_646e0,
+        ),
+        (
+            100_000,
+            2.213_594_362_117_865_4e-3,
+            -1.239_113_101_922_193_705e0,
+        ),
+        (10_000, 7.9e-3, -8.159_233_080_613_023_104e-1),
+    ];
+
     #[test]
     fn matches_high_precision_values() {
-        for &(n, d, want) in &HIGH_PRECISION {
+        for &(n, d, want) in HIGH_PRECISION.iter().chain(&HIGH_PRECISION_MODES) {
             let got = ln_cdf(n, d).unwrap();
             assert!(
                 (got - want).abs() <= tol_hp(want),
