@@ -85,42 +85,21 @@ fn rows(name: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// Rows whose exact recursion costs more than ~20 ms in release (n = 10^5 near the centre,
-/// n·(2nd) > 2e7 with n·d² < UPPER_ND2): they run in the ignored test below.
-fn is_slow(n: u64, d: f64) -> bool {
-    let nf = n as f64;
-    nf * 2.0 * nf * d > 2e7 && nf * d * d < ks::UPPER_ND2 && d < 0.5
-}
-
-/// Every row of `ks_two_sided.csv` except the slow ones.
+/// Every row of `ks_two_sided.csv`, through the public p-value (each row in well under a
+/// millisecond in release, whichever method its regime uses).
 #[test]
 fn ks_two_sided_reference() {
-    two_sided_rows(false);
-}
-
-/// The slow rows (n = 10^5 centre; ~3 s in release):
-/// `cargo test --release --test tests ks::ks_two_sided_reference_slow -- --ignored`.
-#[test]
-#[ignore]
-fn ks_two_sided_reference_slow() {
-    two_sided_rows(true);
-}
-
-fn two_sided_rows(slow: bool) {
     let mut tally = Tally::default();
     for r in rows("ks_two_sided.csv") {
         let n: u64 = r[0].parse().unwrap();
         let d: f64 = r[1].parse().unwrap();
-        if is_slow(n, d) != slow {
-            continue;
-        }
         let p = ks::pvalue(n, d).unwrap();
         let (lc, ls) = (p.ln_one_minus_p(), p.ln_p());
         for (ours, refv, what) in [(lc, &r[2], "cdf"), (ls, &r[3], "sf")] {
             tally.check(ours, refv, || format!("n={n} d={d} {what}"));
         }
     }
-    tally.finish(&format!("ks_two_sided (slow rows: {slow})"));
+    tally.finish("ks_two_sided");
 }
 
 /// Relative error allowed for the tabulated Pelz–Good remainder against the exact

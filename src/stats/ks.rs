@@ -30,7 +30,7 @@
 
 use crate::Result;
 use crate::stats::smirnov::{self, ln_factorial_over_power, ln_one_minus_exp, nd_exact};
-use crate::stats::{PValue, kolmogorov, ks_table};
+use crate::stats::{PValue, kolmogorov, ks_perron, ks_table};
 
 /// From this n·d² on, sf = 2·P(D_n^+ ≥ d): the chance of crossing both boundaries is
 /// below e^(−6nd²) = 9e-14 of the sf (Brownian-bridge estimate, confirmed against the
@@ -96,8 +96,12 @@ fn ln_tails(n: u64, d: f64) -> (f64, f64) {
         && (n <= EXACT_MAX_N || matrix_cost <= MATRIX_BUDGET);
     let exact_fast =
         (matrix_ok && matrix_cost <= FAST_MATRIX_FLOPS) || recursion_cost <= FAST_RECURSION_FLOPS;
-    if !exact_fast && let Some(t) = ks_table::ln_tails(n, d) {
-        return t;
+    if !exact_fast {
+        // Fast where the exact methods are slow: the tabulated centre, then the lower tail
+        // from the matrix's leading eigenpairs.
+        if let Some(t) = ks_table::ln_tails(n, d).or_else(|| ks_perron::ln_tails(n, d)) {
+            return t;
+        }
     }
     if matrix_ok {
         let lc = method::durbin_matrix(n, d);
