@@ -6,7 +6,7 @@
 
 use plotters::prelude::*;
 use rngharness::stats::ks::{self, method};
-use rngharness::stats::{ecdf, kolmogorov, ks_table};
+use rngharness::stats::{ecdf, kolmogorov, ks_perron, ks_table};
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -91,6 +91,7 @@ fn methods() -> Vec<Method> {
             })
         }),
         ("table", ks_table::ln_tails),
+        ("eigenpairs", ks_perron::ln_tails),
         ("pelz_good", |n, d| Some(method::pelz_good(n, d))),
         ("2·smirnov", |n, d| Some(method::two_smirnov(n, d))),
         ("asymptotic", |n, d| Some(method::asymptotic(n, d))),
@@ -148,7 +149,7 @@ fn main() {
         points
             .entry(name)
             .or_default()
-            .push((mean.as_secs_f64(), e.max(1e-17), n));
+            .push((mean.as_secs_f64(), e.clamp(1e-17, 10.0), n));
     }
 
     // The speed targets.
@@ -239,7 +240,9 @@ fn plot(points: &BTreeMap<&str, Vec<(f64, f64, u64)>>) -> Result<(), Box<dyn std
     chart
         .configure_mesh()
         .x_desc("time per evaluation [s]")
-        .y_desc("max relative error (per n and regime)")
+        .y_desc("max relative error (per n and regime; ≥ 10 drawn at 10)")
+        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
         .draw()?;
     let colours = [
         RED,

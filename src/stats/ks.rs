@@ -12,15 +12,18 @@
 //! | d ≥ ½, or n·d² ≥ [`UPPER_ND2`] | sf = 2·P(D_n^+ ≥ d) (Birnbaum–Tingey, [`crate::stats::smirnov`]); exact for d ≥ ½, otherwise the neglected intersection is below e^(−6nd²) ≤ 1e-13 relative | ≤ 2.3e-13 (n = 10^5), ≤ 3.4e-13 (n = 10^4; ~3 ulp of ln sf), ≤ 1.2e-13 (n ≤ 2000) |
 //! | n·d² ≤ [`MATRIX_MAX_ND2`] and the matrix is cheaper | Durbin matrix power ([`method::durbin_matrix`]); sf = 1 − cdf ≥ 0.7 | ≤ 6.4e-13 (n = 10^5), ≤ 1.2e-13 (n ≤ 10^4) |
 //! | the exact methods below would cost more than ~0.4 ms and x = √n·d ∈ [0.3, 2.25) (n ≥ 700…4000 by panel) | Pelz–Good plus a tabulated 1/n² remainder fitted to the exact recursion ([`ks_table`]) | ≤ 6e-14 against the recursion (n ≤ 3·10^5 sampled), ≤ 1.8e-15 on the reference rows it serves |
+//! | likewise, x ≤ [`ks_perron::X_MAX`] outside the table (the lower tail, any n up to m = [`ks_perron::M_MAX`]) | the Durbin matrix's leading eigenpairs, the first in double-double ([`ks_perron`]) | ≤ 1 ulp of ln P against 50-digit values; ≤ 6.6e-13 against the matrix at n = 10^5 (the matrix's own error) |
 //! | otherwise, n ≤ [`EXACT_MAX_N`] | exact Poisson-process recursion with the sf summed from first crossings ([`method::poisson_recursion`]) | ≤ 1e-14 (n ≤ 10^4), ≤ 6.3e-13 (n = 10^5) |
-//! | otherwise, n > [`EXACT_MAX_N`] | the Durbin matrix in the lower tail while it costs ≤ 1e8 flops, Pelz–Good beyond ([`method::pelz_good`]) | Pelz–Good: ≈ 0.3/n² |
+//! | otherwise, n > [`EXACT_MAX_N`] (beyond the table and the eigenpairs: x ≥ 2.25 is the upper tail, so only the lower tail x < 0.3 past m = 4001, n ≳ 4·10^7) | the Durbin matrix while it costs ≤ 1e8 flops, Pelz–Good beyond ([`method::pelz_good`]) | Pelz–Good: ≈ 0.3/n² in the centre |
 //!
 //! Cost (release, `cargo bench --bench ks_accuracy`): edges ~0.3 µs; the table ~1 µs; the
 //! upper tail (2·Birnbaum–Tingey) 5–9 µs once n·d ≳ 100 (its sum is then a trapezoid
 //! integral of ~60–160 terms), ≤ 55 µs below that and up to 50 µs at d ≥ 0.75 for
 //! n ≤ 10^5; the exact recursion is O(n·a·K) with K = 22, i.e. O(n^1.5) at a fixed
 //! quantile (0.93 ms at n = 1000, 21 ms at n = 10^4, 0.58 s at n = 10^5 at d = 1.36/√n),
-//! which is why the table takes over the centre from n ≈ 700. The recursion's sf is not
+//! which is why the table takes over the centre from n ≈ 700; the eigenpairs cost
+//! 12–240 µs at n = 10^4 and 37–540 µs at n = 10^5. Measured over a grid of x = √n·d
+//! from 0.05 to 20, no p-value with n ≤ 10^5 takes more than ~0.55 ms. The recursion's sf is not
 //! log-scaled, so it is used only where the sf is ≥ ~1e-5 (n·d² < 5).
 //!
 //! # Domain
@@ -41,8 +44,9 @@ pub const UPPER_ND2: f64 = 5.0;
 /// below ~0.3, so sf = 1 − cdf loses nothing.
 pub const MATRIX_MAX_ND2: f64 = 0.5;
 
-/// Largest n for the exact recursion in the central regime; above it Pelz–Good, whose
-/// error ~0.3/n² is then below 3e-11 (and below 1e-12 from n ≈ 6·10^5).
+/// Largest n for the exact recursion in the central regime. Above it the table and the
+/// eigenpairs serve the centre and the lower tail; Pelz–Good (error ~0.3/n², below 1e-12
+/// from n ≈ 6·10^5) remains only where neither reaches (lower tail, n ≳ 4·10^7).
 pub const EXACT_MAX_N: u64 = 100_000;
 
 /// Above [`EXACT_MAX_N`], the matrix power is still used in the lower tail while it costs

@@ -768,7 +768,8 @@ mod tests {
         1e-14 + 4.0 * f64::EPSILON * ln.abs()
     }
 
-    /// (n, d, ln P(D_n ≤ d)) from an independent script: the Durbin matrix built exactly in
+    /// (n, d, ln P(D_n ≤ d)) from an independent script (`fixtures/scripts/ks_perron_check.py`,
+    /// standard-library Python): the Durbin matrix built exactly in
     /// 50-digit decimal arithmetic (full matrix, no band truncation), its Perron root and
     /// vectors by Rayleigh-quotient iteration in that precision, ln P = n ln μ +
     /// ln(r_k l_k/lᵀr) + ln(n!/n^n). The other modes are below 1e-17 of P at these
@@ -818,7 +819,8 @@ mod tests {
         (1_000_000, 2e-4, -2.826_373_375_004_792_621e1),
     ];
 
-    /// (n, d, ln P(D_n ≤ d)) at x = 0.5, 0.7, 0.79 from the same script with modes 2 … J
+    /// (n, d, ln P(D_n ≤ d)) at x = 0.5, 0.7, 0.79 from `fixtures/scripts/ks_perron_modes.py`
+    /// (the same arithmetic) with modes 2 … J
     /// added (deflated two-sided Rayleigh-quotient iteration in 50 digits), and the terms
     /// (μ_j/μ_1)^n·c_j/c_1 it found: n = 10^5, x = 0.5 (J = 3): −4.198e-12, 7.8e-18;
     /// x = 0.7 (J = 4): −2.963e-9, 1.842e-9, −9e-22; n = 10^4, x = 0.79 (J = 4): −1.191e-7,
