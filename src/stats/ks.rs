@@ -11,8 +11,8 @@
 //! | d ≥ 1 − 1/n | sf = 2(1 − d)^n (exact formula) | ≤ 1e-15 |
 //! | d ≥ ½, or n·d² ≥ [`UPPER_ND2`] | sf = 2·P(D_n^+ ≥ d) (Birnbaum–Tingey, [`crate::stats::smirnov`]); exact for d ≥ ½, otherwise the neglected intersection is below e^(−6nd²) ≤ 1e-13 relative | ≤ 2.3e-13 (n = 10^5), ≤ 3.4e-13 (n = 10^4; ~3 ulp of ln sf), ≤ 1.2e-13 (n ≤ 2000) |
 //! | n·d² ≤ [`MATRIX_MAX_ND2`] and the matrix is cheaper | Durbin matrix power ([`method::durbin_matrix`]); sf = 1 − cdf ≥ 0.7 | ≤ 6.4e-13 (n = 10^5), ≤ 1.2e-13 (n ≤ 10^4) |
-//! | the exact methods below would cost more than ~0.4 ms and x = √n·d ∈ [0.3, 2.25) (n ≥ 700…4000 by panel) | Pelz–Good plus a tabulated 1/n² remainder fitted to the exact recursion ([`ks_table`]) | ≤ 6e-14 against the recursion (n ≤ 3·10^5 sampled), ≤ 1.8e-15 on the reference rows it serves |
-//! | likewise, x ≤ [`ks_perron::X_MAX`] outside the table (the lower tail, any n up to m = [`ks_perron::M_MAX`]) | the Durbin matrix's leading eigenpairs, the first in double-double ([`ks_perron`]) | ≤ 1 ulp of ln P against 50-digit values; ≤ 6.6e-13 against the matrix at n = 10^5 (the matrix's own error) |
+//! | the matrix is not small (> [`SMALL_MATRIX_FLOPS`], ~25 µs) and x = √n·d ∈ [0.3, 2.25) (n ≥ 700…4000 by panel) | Pelz–Good plus a tabulated 1/n² remainder fitted to the exact recursion ([`ks_table`]) | ≤ 6e-14 against the recursion (n ≤ 3·10^5 sampled), ≤ 1.8e-15 on the reference rows it serves |
+//! | likewise, x ≤ [`ks_perron::X_MAX`] outside the table (the lower tail, and the centre below the table's n; any n up to m = [`ks_perron::M_MAX`]) | the Durbin matrix's leading eigenpairs, the first in double-double ([`ks_perron`]) | ≤ 1 ulp of ln P against 50-digit values; ≤ 6.6e-13 against the matrix at n = 10^5 (the matrix's own error) |
 //! | otherwise, n ≤ [`EXACT_MAX_N`] | exact Poisson-process recursion with the sf summed from first crossings ([`method::poisson_recursion`]) | ≤ 1e-14 (n ≤ 10^4), ≤ 6.3e-13 (n = 10^5) |
 //! | otherwise, n > [`EXACT_MAX_N`] (beyond the table and the eigenpairs: x ≥ 2.25 is the upper tail, so only the lower tail x < 0.3 past m = 4001, n ≳ 4·10^7) | the Durbin matrix while it costs ≤ 1e8 flops, Pelz–Good beyond ([`method::pelz_good`]) | Pelz–Good: ≈ 0.3/n² in the centre |
 //!
@@ -53,12 +53,10 @@ pub const EXACT_MAX_N: u64 = 100_000;
 /// at most this many flops (~20 ms); Pelz–Good beyond.
 const MATRIX_BUDGET: f64 = 1e8;
 
-/// The exact methods are preferred while they cost at most this much (cost-model units of
-/// `ln_tails`; measured ≈ 0.4 ms for the matrix, ≈ 0.45 ms for the recursion); beyond it
-/// the tabulated correction [`ks_table`] takes over where it covers (n, d).
-const FAST_MATRIX_FLOPS: f64 = 4e6;
-/// See [`FAST_MATRIX_FLOPS`].
-const FAST_RECURSION_FLOPS: f64 = 1e6;
+/// Up to this cost (flops of the matrix power, ≈ 25 µs, m ≲ 21) the Durbin matrix is
+/// faster than the eigenpairs of [`ks_perron`] (measured: 22 vs 25 µs at m = 21, n = 300;
+/// 35 vs 29 µs at m = 25), so it is kept there.
+const SMALL_MATRIX_FLOPS: f64 = 2e5;
 
 /// Poisson terms kept per unit step of the recursion: 1/23! = 4e-23, far below rounding.
 const KTRUNC: usize = 22;
@@ -98,14 +96,13 @@ fn ln_tails(n: u64, d: f64) -> (f64, f64) {
     let matrix_ok = nd2 <= MATRIX_MAX_ND2
         && matrix_cost < recursion_cost
         && (n <= EXACT_MAX_N || matrix_cost <= MATRIX_BUDGET);
-    let exact_fast =
-        (matrix_ok && matrix_cost <= FAST_MATRIX_FLOPS) || recursion_cost <= FAST_RECURSION_FLOPS;
-    if !exact_fast {
-        // Fast where the exact methods are slow: the tabulated centre, then the lower tail
-        // from the matrix's leading eigenpairs.
-        if let Some(t) = ks_table::ln_tails(n, d).or_else(|| ks_perron::ln_tails(n, d)) {
-            return t;
-        }
+    // The fastest method that meets the target (measured, `cargo bench --bench ks_accuracy`):
+    // a small matrix (a few µs), else the tabulated centre (0.5 µs), else the lower tail's
+    // eigenpairs (which beat the matrix from m ≈ 25 on), else the exact methods.
+    let small_matrix = matrix_ok && matrix_cost <= SMALL_MATRIX_FLOPS;
+    if !small_matrix && let Some(t) = ks_table::ln_tails(n, d).or_else(|| ks_perron::ln_tails(n, d))
+    {
+        return t;
     }
     if matrix_ok {
         let lc = method::durbin_matrix(n, d);
