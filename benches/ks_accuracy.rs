@@ -11,40 +11,9 @@ use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-const LN_1E_300: f64 = -690.775_527_898_213_7;
-
-fn ln_dec(s: &str) -> f64 {
-    let s = s.trim();
-    let (mant, exp) = match s.find(['e', 'E']) {
-        Some(i) => (&s[..i], s[i + 1..].parse::<i64>().unwrap()),
-        None => (s, 0),
-    };
-    let m: f64 = mant.parse().unwrap();
-    if m == 0.0 {
-        return f64::NEG_INFINITY;
-    }
-    m.ln() + exp as f64 * std::f64::consts::LN_10
-}
-
-/// Relative error of a log-valued result against a decimal reference (log-relative below
-/// 1e-300, as in the tests).
-fn err(ours: f64, r: f64) -> f64 {
-    if r == f64::NEG_INFINITY {
-        return if ours == f64::NEG_INFINITY {
-            0.0
-        } else {
-            ours.exp()
-        };
-    }
-    if ours.is_nan() {
-        return f64::INFINITY;
-    }
-    if r >= LN_1E_300 {
-        (ours - r).exp_m1().abs()
-    } else {
-        ((ours - r) / r).abs()
-    }
-}
+#[path = "../tests/reference_values.rs"]
+mod reference_values;
+use reference_values::{ln_dec, rel_err as err};
 
 /// Mean time of `f` over enough repetitions to fill ~20 ms (at least one call).
 fn time<F: FnMut() -> (f64, f64)>(mut f: F) -> Duration {

@@ -2,6 +2,7 @@
 #![allow(clippy::excessive_precision)] // reference values keep all their printed digits
 
 use crate::common::reference;
+use crate::reference_values::ln_dec;
 use rngharness::stats::{chi2, discrete};
 
 /// Relative tolerance for every value ≥ 1e-300 (and for every logarithm relative to itself).
@@ -28,15 +29,6 @@ struct Row {
     ln_cdf: f64,
 }
 
-/// ln of a printed positive decimal, exact far below the double range.
-fn ln_decimal(s: &str) -> f64 {
-    let (m, e) = match s.split_once(['e', 'E']) {
-        Some((m, e)) => (m.parse::<f64>().unwrap(), e.parse::<f64>().unwrap()),
-        None => (s.parse::<f64>().unwrap(), 0.0),
-    };
-    m.ln() + e * std::f64::consts::LN_10
-}
-
 fn rows() -> Vec<Row> {
     let text = std::fs::read_to_string(reference("chi2_sf.csv")).expect("chi2_sf.csv");
     text.lines()
@@ -50,7 +42,7 @@ fn rows() -> Vec<Row> {
                 sf: v[2],
                 logsf: v[3],
                 cdf: v[4],
-                ln_cdf: ln_decimal(f[4]),
+                ln_cdf: ln_dec(f[4]),
             }
         })
         .collect()

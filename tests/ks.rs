@@ -2,6 +2,7 @@
 //! tests, and the statistic from samples.
 
 use crate::common::reference;
+use crate::reference_values::{LN_1E_300, ln_dec, rel_err};
 use rngharness::stats::{ecdf, kolmogorov, ks, ks_table, smirnov, tables};
 
 /// Relative tolerance for every reference value ≥ 1e-300 (the acceptance target of the
@@ -9,43 +10,18 @@ use rngharness::stats::{ecdf, kolmogorov, ks, ks_table, smirnov, tables};
 const REL_TOL: f64 = 1e-12;
 /// Below 1e-300 the references are compared as logarithms, relative to |ln v|.
 const LOG_REL_TOL: f64 = 1e-12;
-/// ln(1e-300): where the comparison switches from values to logarithms.
-const LN_1E_300: f64 = -690.775_527_898_213_7;
-
-/// ln of a decimal string, exact for values far below the double range ("3.2e-5356").
-fn ln_dec(s: &str) -> f64 {
-    let s = s.trim();
-    let (mant, exp) = match s.find(['e', 'E']) {
-        Some(i) => (&s[..i], s[i + 1..].parse::<i64>().unwrap()),
-        None => (s, 0),
-    };
-    let m: f64 = mant.parse().unwrap();
-    if m == 0.0 {
-        return f64::NEG_INFINITY;
-    }
-    m.ln() + exp as f64 * std::f64::consts::LN_10
-}
-
-/// The error of `ours` (a log) against the reference decimal string: relative error of the
-/// value when the reference is ≥ 1e-300, relative error of the log below. Returns
-/// (error, tolerance).
+/// The error of `ours` (a log) against the reference decimal string (see
+/// [`rel_err`]), with the tolerance that applies to it: (error, tolerance).
 fn err(ours_ln: f64, reference: &str) -> (f64, f64) {
     let r = ln_dec(reference);
-    if r == f64::NEG_INFINITY {
-        return (
-            if ours_ln == f64::NEG_INFINITY {
-                0.0
-            } else {
-                ours_ln.exp()
-            },
-            1e-300,
-        );
-    }
-    if r >= LN_1E_300 {
-        ((ours_ln - r).exp_m1().abs(), REL_TOL)
+    let tol = if r == f64::NEG_INFINITY {
+        1e-300
+    } else if r >= LN_1E_300 {
+        REL_TOL
     } else {
-        (((ours_ln - r) / r).abs(), LOG_REL_TOL)
-    }
+        LOG_REL_TOL
+    };
+    (rel_err(ours_ln, r), tol)
 }
 
 /// Worst error and failing rows of one reference file, compared row by row with [`err`].

@@ -115,16 +115,21 @@ impl Check for CycleCheck {
             return Ok(o.figure("words_searched", found.words));
         }
         let start = g.small_state();
-        let progress = |steps: u64| input.progress.set(steps);
-        input
-            .progress
-            .start("walking the state (Brent)", self.budget);
-        let search = CycleSearch {
-            budget: self.budget,
-            progress: Some(&progress),
-        };
-        let result = g.find_state_cycle(&search);
-        input.progress.finish();
+        // Only a generator with a small state can be walked: others are skipped at once,
+        // without showing a progress bar for a walk that never starts.
+        let result = start.and_then(|_| {
+            let progress = |steps: u64| input.progress.set(steps);
+            input
+                .progress
+                .start("walking the state (Brent)", self.budget);
+            let search = CycleSearch {
+                budget: self.budget,
+                progress: Some(&progress),
+            };
+            let r = g.find_state_cycle(&search);
+            input.progress.finish();
+            r
+        });
         let Some(r) = result else {
             return Ok(Outcome::skipped(match input.spec.documented_period() {
                 Some(doc) => format!(
