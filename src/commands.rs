@@ -5,7 +5,7 @@ use crate::check::{
 };
 use crate::cli::{Cli, Command, Correction, FailOn, GenArgs, GenFormat, RunArgs};
 use crate::generator::spec::{BUILT_INS, parse_number};
-use crate::generator::stream::{FORMAT_NAMES, Source};
+use crate::generator::stream::FORMAT_NAMES;
 use crate::generator::{GeneratorSpec, Seed};
 use crate::profile::{self, Profile};
 use crate::report::{self, CheckReport, GeneratorReport, Report};
@@ -277,18 +277,7 @@ fn run(args: &RunArgs) -> Result<u8> {
         .iter()
         .map(|n| GeneratorSpec::parse(n))
         .collect::<Result<Vec<_>>>()?;
-    let stdin_uses = specs
-        .iter()
-        .filter(|s| {
-            matches!(
-                s,
-                GeneratorSpec::Stream {
-                    source: Source::Stdin,
-                    ..
-                }
-            )
-        })
-        .count();
+    let stdin_uses = specs.iter().filter(|s| s.reads_stdin()).count();
     if stdin_uses > 1 {
         return Err(Error::invalid(
             "run",

@@ -328,3 +328,44 @@ fn blocked_brent_agrees_with_exact_theory_on_every_small_lcg() {
     }
     assert!(cases > 500_000);
 }
+
+/// `pit:SAMPLER@SPEC` is a generator: the PIT words of the sampler driven by SPEC, seeded
+/// through SPEC, equal to wrapping the generator by hand.
+#[test]
+fn pit_spec_is_the_wrapped_sampler() {
+    let spec = GeneratorSpec::parse("pit:ggx:alpha=0.3@pcg32:seed=9").unwrap();
+    assert_eq!(spec.canonical(), "pit:ggx:alpha=0.3@pcg32");
+    assert_eq!(spec.spec_seed(), Some(9));
+    assert!(spec.is_seedable() && !spec.reads_stdin());
+    let mut g = spec.build(Seed::Exact(9)).unwrap();
+    assert_eq!(g.bits(), 53);
+    let inner = GeneratorSpec::parse("pcg32")
+        .unwrap()
+        .build(Seed::Exact(9))
+        .unwrap();
+    let mut by_hand = rngharness::sampler::PitGenerator::new(
+        rngharness::sampler::build("ggx:alpha=0.3").unwrap(),
+        inner,
+    );
+    for _ in 0..1000 {
+        assert_eq!(g.next_word(), by_hand.next_word());
+    }
+    // The default driver is MT19937; a stream driver reads stdin.
+    let d = GeneratorSpec::parse("pit:cosine-hemisphere").unwrap();
+    assert_eq!(d.canonical(), "pit:cosine-hemisphere@mt19937");
+    assert!(
+        GeneratorSpec::parse("pit:uniform-sphere@stdin:u64le")
+            .unwrap()
+            .reads_stdin()
+    );
+    // Bad parts are named.
+    for (bad, says) in [
+        ("pit:", "no sampler"),
+        ("pit:@mt19937", "no sampler"),
+        ("pit:nonsense@mt19937", "nonsense"),
+        ("pit:cosine-hemisphere@mt1993", "mt1993"),
+    ] {
+        let e = GeneratorSpec::parse(bad).unwrap_err().to_string();
+        assert!(e.contains(says), "{bad}: {e}");
+    }
+}

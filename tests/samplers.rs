@@ -903,3 +903,25 @@ fn emitted_pit_stream_into_the_battery() {
         String::from_utf8_lossy(&good.stderr)
     );
 }
+
+/// The same through the `pit:` generator spec, without a pipe: the reused-u control fails
+/// the serial check, the correct warp passes (fixed seed).
+#[test]
+fn pit_spec_into_the_battery() {
+    let serial = |name: &str| {
+        Command::new(env!("CARGO_BIN_EXE_rngharness"))
+            .args(["run", &format!("pit:{name}@mt19937:seed=5489")])
+            .args(["--check", "serial:n=100000,t=2,d=64"])
+            .args(["--json", "-", "--no-progress", "-q"])
+            .output()
+            .unwrap()
+    };
+    assert_eq!(serial("control-reused-u").status.code(), Some(1));
+    let good = serial("cosine-hemisphere");
+    assert_eq!(
+        good.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&good.stderr)
+    );
+}

@@ -5,6 +5,7 @@
 //!          | "file:" PATH ["," FORMAT]              words from a file
 //!          | "stdin" [":" FORMAT]                    words from standard input
 //!          | "cmd:" COMMAND ["," FORMAT]            words from a shell command's stdout
+//!          | "pit:" SAMPLER ["@" SPEC]              a sampler's PIT values (default SPEC mt19937)
 //! PARAM   := KEY "=" NUMBER
 //! NUMBER  := decimal | 0x hex | 2^k | 2^k-d | 2^k+d
 //! FORMAT  := u8 | u16le | u16be | u32le | u32be | u64le | u64be
@@ -13,7 +14,8 @@
 //!
 //! For `file:` and `cmd:` the format follows the *last* comma, so paths and commands may
 //! contain commas as long as a format is given. Every built-in accepts `seed=N`; `pcg32` also
-//! accepts `stream=N`.
+//! accepts `stream=N`. `pit:` splits at the first `@`: the sampler spec (`ggx:alpha=0.1`)
+//! before it, any generator spec after it, whose seed seeds the stream.
 
 use super::lcg::{LcgParams, pretty_modulus};
 use super::stream::{Format, Source, StreamGenerator};
@@ -85,6 +87,11 @@ pub const BUILT_INS: &[BuiltIn] = &[
         name: "cmd",
         description: "words from a shell command's stdout: cmd:COMMAND[,FORMAT]",
     },
+    BuiltIn {
+        name: "pit",
+        description: "a sampler's PIT values as 53-bit words: pit:SAMPLER[@GENERATOR] (default \
+                      mt19937), so the whole battery tests a warp",
+    },
 ];
 
 /// How a generator is seeded.
@@ -142,6 +149,14 @@ pub enum GeneratorSpec {
         source: Source,
         /// How they become words.
         format: Format,
+    },
+    /// The PIT values of a sampler's marginals, drawn from another generator
+    /// ([`crate::sampler::PitGenerator`]).
+    Pit {
+        /// The sampler spec (validated when parsed).
+        sampler: String,
+        /// The generator that drives it.
+        inner: Box<GeneratorSpec>,
     },
 }
 
@@ -305,6 +320,22 @@ impl GeneratorSpec {
                     format,
                 });
             }
+            "pit" => {
+                let body = rest.unwrap_or("").trim();
+                let (sampler, inner) = body.split_once('@').unwrap_or((body, "mt19937"));
+                let sampler = sampler.trim();
+                if sampler.is_empty() {
+                    return Err(Error::invalid(
+                        what,
+                        "no sampler: use pit:SAMPLER[@GENERATOR] (see `rngharness list`)",
+                    ));
+                }
+                crate::sampler::build(sampler)?;
+                return Ok(GeneratorSpec::Pit {
+                    sampler: sampler.to_string(),
+                    inner: Box::new(GeneratorSpec::parse(inner)?),
+                });
+            }
             _ => {}
         }
         let params = match rest {
@@ -394,12 +425,26 @@ impl GeneratorSpec {
             | GeneratorSpec::Xoshiro256pp { seed }
             | GeneratorSpec::SplitMix64 { seed } => seed,
             GeneratorSpec::Stream { .. } => None,
+            GeneratorSpec::Pit { ref inner, .. } => inner.spec_seed(),
         }
     }
 
     /// Whether the generator can be seeded (built-ins) or is a fixed finite stream.
     pub fn is_seedable(&self) -> bool {
-        !matches!(self, GeneratorSpec::Stream { .. })
+        match self {
+            GeneratorSpec::Stream { .. } => false,
+            GeneratorSpec::Pit { inner, .. } => inner.is_seedable(),
+            _ => true,
+        }
+    }
+
+    /// Whether building it reads standard input (which can be read only once).
+    pub fn reads_stdin(&self) -> bool {
+        match self {
+            GeneratorSpec::Stream { source, .. } => matches!(source, Source::Stdin),
+            GeneratorSpec::Pit { inner, .. } => inner.reads_stdin(),
+            _ => false,
+        }
     }
 
     /// The LCG structure, for exact checks that need no stream.
@@ -430,6 +475,7 @@ impl GeneratorSpec {
                 Source::Stdin => format!("stdin:{}", format.name()),
                 Source::Command(c) => format!("cmd:{c},{}", format.name()),
             },
+            GeneratorSpec::Pit { sampler, inner } => format!("pit:{sampler}@{}", inner.canonical()),
         }
     }
 
@@ -488,6 +534,10 @@ impl GeneratorSpec {
             GeneratorSpec::Stream { source, format } => {
                 Box::new(StreamGenerator::open(source, *format, name)?)
             }
+            GeneratorSpec::Pit { sampler, inner } => Box::new(crate::sampler::PitGenerator::new(
+                crate::sampler::build(sampler)?,
+                inner.build(seed)?,
+            )),
         })
     }
 }

@@ -10,7 +10,9 @@
 //! applies: the serial and lattice-style checks then test the warp's joint distribution.
 //!
 //! From Rust, wrap any generator: `PitGenerator::new(sampler, generator)` is a
-//! [`Generator`] and can be given to a check or a `Battery`. From the command line,
+//! [`Generator`] and can be given to a check or a `Battery`. Everywhere a generator is
+//! named, `pit:SAMPLER@SPEC` is this wrapper (`rngharness run pit:ggx:alpha=0.1@pcg32
+//! --profile standard`). From the command line,
 //! `rngharness sampler NAME --emit-pit COUNT` writes COUNT 32-bit words (the top 32 bits of
 //! each PIT value, little-endian) to stdout, for
 //! `rngharness sampler control-reused-u --emit-pit 100000000 | rngharness run stdin:u32le`.
