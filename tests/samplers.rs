@@ -121,6 +121,35 @@ fn every_warp_passes_both_checks_cheap() {
     }
     assert_passes(&run("spherical-cap:cos_max=-0.5", CHEAP_N, 5489));
     assert_passes(&run("spherical-cap:cos_max=0.99", CHEAP_N, 5489));
+    // Any triangle: a large tilted one, and a sliver 100 times longer than wide.
+    assert_passes(&run(
+        "uniform-triangle:a=1/2/3,b=4/0/-1,c=0/5/2",
+        CHEAP_N,
+        5489,
+    ));
+    assert_passes(&run(
+        "uniform-triangle:a=0/0/0;b=10/0/0;c=5/0.1/0",
+        CHEAP_N,
+        5489,
+    ));
+}
+
+/// A triangle's vertices are checked: three coordinates each, finite, not on one line.
+#[test]
+fn triangle_vertices_are_validated() {
+    for (spec, says) in [
+        ("uniform-triangle:a=0/0/0,b=1/1/1,c=2/2/2", "degenerate"),
+        ("uniform-triangle:a=0/0", "not a point"),
+        ("uniform-triangle:b=1/x/0", "not a point"),
+        ("uniform-triangle:c=inf/0/0", "finite"),
+        ("uniform-triangle:d=0/0/0", "unknown parameter"),
+    ] {
+        let Err(e) = sampler::build(spec) else {
+            panic!("{spec} was accepted")
+        };
+        let e = e.to_string();
+        assert!(e.contains(says), "{spec}: {e}");
+    }
 }
 
 #[test]

@@ -433,9 +433,9 @@ pub const SAMPLERS: &[SamplerInfo] = &[
     SamplerInfo {
         name: "uniform-triangle",
         kind: Kind::Warp,
-        description: "uniform on the triangle A = (0,0,0), B = (1,0,0), C = (0.2,0.9,0.4): \
-                      β = √u₁(1 − u₂), γ = √u₁·u₂; pdf 1/Area (area)",
-        params: "",
+        description: "uniform on a triangle ABC (default A = (0,0,0), B = (1,0,0), \
+                      C = (0.2,0.9,0.4)): β = √u₁(1 − u₂), γ = √u₁·u₂; pdf 1/Area (area)",
+        params: "a=x/y/z, b=x/y/z, c=x/y/z (vertices; not on one line)",
     },
     SamplerInfo {
         name: "control-cosine-exp1.02",
@@ -513,6 +513,29 @@ impl SamplerSpec {
         }
     }
 
+    /// A point parameter `x/y/z` (`/` because `,` and `;` separate parameters), or
+    /// `default`.
+    fn point_or(&self, key: &str, default: Point) -> Result<Point> {
+        let Some((_, v)) = self.params.iter().find(|(k, _)| k == key) else {
+            return Ok(default);
+        };
+        let bad = || {
+            Error::invalid(
+                format!("sampler {}: {key}", self.name),
+                format!("`{v}` is not a point x/y/z (e.g. 0.2/0.9/0.4)"),
+            )
+        };
+        let xs: Vec<f64> = v
+            .split('/')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|_| bad())?;
+        match xs[..] {
+            [x, y, z] => Ok([x, y, z]),
+            _ => Err(bad()),
+        }
+    }
+
     fn finish(&self, accepted: &[&str]) -> Result<()> {
         for (k, _) in &self.params {
             if !accepted.contains(&k.as_str()) {
@@ -543,7 +566,13 @@ impl SamplerSpec {
             "uniform-sphere" => Box::new(UniformSphere),
             "concentric-disk" => Box::new(ConcentricDisk),
             "polar-disk" => Box::new(PolarDisk),
-            "uniform-triangle" => Box::new(UniformTriangle::reference()),
+            "uniform-triangle" => {
+                let a = self.point_or("a", UniformTriangle::A)?;
+                let b = self.point_or("b", UniformTriangle::B)?;
+                let c = self.point_or("c", UniformTriangle::C)?;
+                self.finish(&["a", "b", "c"])?;
+                return Ok(Box::new(UniformTriangle::new(a, b, c)?));
+            }
             "spherical-cap" => {
                 let c = self.f64_or("cos_max", 0.5)?;
                 self.finish(&["cos_max"])?;

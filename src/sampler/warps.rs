@@ -598,16 +598,40 @@ impl UniformTriangle {
     /// of every coordinate plane and not right-angled, so neither a 2-D nor an
     /// axis-aligned shortcut would pass; Area = √0.97/2.
     pub fn reference() -> Self {
-        Self::new([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.2, 0.9, 0.4])
+        Self::new(Self::A, Self::B, Self::C).expect("the reference triangle is proper")
     }
 
-    /// The triangle with vertices a, b, c (must not be degenerate).
-    pub fn new(a: Point, b: Point, c: Point) -> Self {
-        let domain = Domain::Triangle { a, b, c };
-        UniformTriangle {
-            domain,
-            area: domain.chart_jacobian(),
+    /// The reference triangle's vertices (the defaults of `uniform-triangle:a=…,b=…,c=…`).
+    pub const A: Point = [0.0, 0.0, 0.0];
+    /// See [`UniformTriangle::A`].
+    pub const B: Point = [1.0, 0.0, 0.0];
+    /// See [`UniformTriangle::A`].
+    pub const C: Point = [0.2, 0.9, 0.4];
+
+    /// The triangle with vertices a, b, c. Refused when a coordinate is not finite or the
+    /// triangle is degenerate: area ≤ 1e-9 of the square of its longest edge (a sliver
+    /// whose chart would lose most digits).
+    pub fn new(a: Point, b: Point, c: Point) -> Result<Self> {
+        if a.iter().chain(&b).chain(&c).any(|v| !v.is_finite()) {
+            return Err(Error::invalid(
+                "uniform-triangle",
+                "vertex coordinates must be finite",
+            ));
         }
+        let domain = Domain::Triangle { a, b, c };
+        let area = domain.chart_jacobian();
+        let edge2 = |p: Point, q: Point| (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>();
+        let longest = edge2(a, b).max(edge2(b, c)).max(edge2(c, a));
+        if area <= 1e-9 * longest {
+            return Err(Error::invalid(
+                "uniform-triangle",
+                format!(
+                    "the triangle {a:?}, {b:?}, {c:?} is degenerate (area {area:e}): its \
+                     vertices are (nearly) on one line"
+                ),
+            ));
+        }
+        Ok(UniformTriangle { domain, area })
     }
 }
 
