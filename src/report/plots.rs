@@ -109,6 +109,17 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
+/// Colour, marker style and line width of the i-th series: the palette's colours with
+/// filled markers first, then again with hollow markers and thin lines, and so on.
+fn series_style(i: usize) -> (RGBColor, ShapeStyle, u32) {
+    let c = PALETTE[i % PALETTE.len()];
+    if (i / PALETTE.len()).is_multiple_of(2) {
+        (c, c.filled(), 2)
+    } else {
+        (c, c.stroke_width(1), 1)
+    }
+}
+
 /// Render line series, 760×520.
 pub fn series(s: &Series) -> crate::Result<String> {
     let mut svg = String::new();
@@ -143,16 +154,18 @@ pub fn series(s: &Series) -> crate::Result<String> {
                         });
                 }
                 for (i, (name, pts)) in s.series.iter().enumerate() {
-                    let c = PALETTE[i % PALETTE.len()];
+                    // Beyond the palette, the colours come round again with hollow
+                    // markers and a thinner line, so no two series look alike.
+                    let (c, marker, width) = series_style(i);
                     chart
-                        .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                        .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(width)))
                         .map_err(err)?
                         .label(name.clone())
                         .legend(move |(x, y)| {
-                            PathElement::new([(x, y), (x + 16, y)], c.stroke_width(2))
+                            PathElement::new([(x, y), (x + 16, y)], c.stroke_width(width))
                         });
                     chart
-                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, marker)))
                         .map_err(err)?;
                 }
                 chart
@@ -182,4 +195,25 @@ pub fn series(s: &Series) -> crate::Result<String> {
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sixteen series are all told apart by colour, marker fill or line width.
+    #[test]
+    fn series_styles_differ_beyond_the_palette() {
+        let keys: Vec<_> = (0..2 * PALETTE.len())
+            .map(|i| {
+                let (c, m, w) = series_style(i);
+                (c.0, c.1, c.2, m.filled, w)
+            })
+            .collect();
+        for (i, a) in keys.iter().enumerate() {
+            for b in &keys[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+    }
 }
