@@ -903,6 +903,18 @@ fn p_values_are_uniform_under_the_null() {
     }
 }
 
+/// The reused-u control's run exits 1 (a failure), the correct cosine warp's exits 0.
+fn control_fails_warp_passes(serial: impl Fn(&str) -> std::process::Output) {
+    assert_eq!(serial("control-reused-u").status.code(), Some(1));
+    let good = serial("cosine-hemisphere");
+    assert_eq!(
+        good.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&good.stderr)
+    );
+}
+
 /// The PIT stream through the command line into the battery's serial check: the reused-u
 /// control's pairs (cos²θ, φ/2π) = (1 − u₁, u₁) sit on one line of the 64 × 64 grid; the
 /// correct warp's pairs pass (fixed seed; false alarm 2e-3).
@@ -923,14 +935,7 @@ fn emitted_pit_stream_into_the_battery() {
         emit.wait().unwrap();
         out
     };
-    assert_eq!(serial("control-reused-u").status.code(), Some(1));
-    let good = serial("cosine-hemisphere");
-    assert_eq!(
-        good.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&good.stderr)
-    );
+    control_fails_warp_passes(serial);
 }
 
 /// The same through the `pit:` generator spec, without a pipe: the reused-u control fails
@@ -945,12 +950,5 @@ fn pit_spec_into_the_battery() {
             .output()
             .unwrap()
     };
-    assert_eq!(serial("control-reused-u").status.code(), Some(1));
-    let good = serial("cosine-hemisphere");
-    assert_eq!(
-        good.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&good.stderr)
-    );
+    control_fails_warp_passes(serial);
 }
