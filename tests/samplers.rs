@@ -121,17 +121,16 @@ fn every_warp_passes_both_checks_cheap() {
     }
     assert_passes(&run("spherical-cap:cos_max=-0.5", CHEAP_N, 5489));
     assert_passes(&run("spherical-cap:cos_max=0.99", CHEAP_N, 5489));
-    // Any triangle: a large tilted one, and a sliver 100 times longer than wide.
-    assert_passes(&run(
+    // Any triangle: a large tilted one, and slivers 1000 and 10^4 times longer than wide
+    // (their barycentric coordinates come from cross products: the Gram form lost 4e-9 of
+    // ∫pdf at 1000:1).
+    for tri in [
         "uniform-triangle:a=1/2/3,b=4/0/-1,c=0/5/2",
-        CHEAP_N,
-        5489,
-    ));
-    assert_passes(&run(
-        "uniform-triangle:a=0/0/0;b=10/0/0;c=5/0.1/0",
-        CHEAP_N,
-        5489,
-    ));
+        "uniform-triangle:a=0/0/0;b=10/0/0;c=5/0.01/0",
+        "uniform-triangle:a=0/0/0;b=10/0/0;c=5/0.001/0",
+    ] {
+        assert_passes(&run(tri, CHEAP_N, 5489));
+    }
 }
 
 /// A triangle's vertices are checked: three coordinates each, finite, not on one line.

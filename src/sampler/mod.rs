@@ -237,18 +237,18 @@ impl Domain {
 }
 
 /// Barycentric weights (β, γ) of `b` and `c` for the projection of `p` on the plane of the
-/// triangle (a, b, c).
+/// triangle (a, b, c), from cross products with the normal n = (b − a) × (c − a):
+/// β = ((p − a) × (c − a))·n / |n|², γ = ((b − a) × (p − a))·n / |n|². The Gram form
+/// (d00·d11 − d01²) computes |n|² as a difference of near-equal products and loses
+/// ~log10(longest edge² / area) digits on a sliver (2.5e-11 at 1000:1, enough to push edge
+/// points outside the support tolerance); the cross products do not.
 fn barycentric(a: Point, b: Point, c: Point, p: &Point) -> (f64, f64) {
     let v0 = sub(b, a);
     let v1 = sub(c, a);
     let v2 = sub(*p, a);
-    let d00 = dot(v0, v0);
-    let d01 = dot(v0, v1);
-    let d11 = dot(v1, v1);
-    let d20 = dot(v2, v0);
-    let d21 = dot(v2, v1);
-    let den = d00 * d11 - d01 * d01;
-    ((d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den)
+    let n = cross(v0, v1);
+    let nn = dot(n, n);
+    (dot(cross(v2, v1), n) / nn, dot(cross(v0, v2), n) / nn)
 }
 
 /// One marginal a sampler knows the exact CDF of.
