@@ -133,9 +133,16 @@ fn every_warp_passes_both_checks_cheap() {
     }
 }
 
-/// A triangle's vertices are checked: three coordinates each, finite, not on one line.
+/// A triangle's vertices are checked: three coordinates each, finite, not on one line; its
+/// name is the spec that rebuilds it.
 #[test]
 fn triangle_vertices_are_validated() {
+    let spec = "uniform-triangle:a=1/2/3,b=4/0/-1,c=0/5/2.5";
+    assert_eq!(sampler::build(spec).unwrap().name(), spec);
+    assert_eq!(
+        sampler::build("uniform-triangle").unwrap().name(),
+        "uniform-triangle"
+    );
     for (spec, says) in [
         ("uniform-triangle:a=0/0/0,b=1/1/1,c=2/2/2", "degenerate"),
         ("uniform-triangle:a=0/0", "not a point"),

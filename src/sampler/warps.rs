@@ -636,8 +636,17 @@ impl UniformTriangle {
 }
 
 impl Sampler for UniformTriangle {
+    /// The spec that rebuilds it: `uniform-triangle` for the reference triangle, with its
+    /// vertices otherwise (so reports of different triangles get different names).
     fn name(&self) -> String {
-        "uniform-triangle".into()
+        let Domain::Triangle { a, b, c } = self.domain else {
+            unreachable!("a triangle's domain is a triangle")
+        };
+        if (a, b, c) == (Self::A, Self::B, Self::C) {
+            return "uniform-triangle".into();
+        }
+        let v = |p: Point| format!("{}/{}/{}", p[0], p[1], p[2]);
+        format!("uniform-triangle:a={},b={},c={}", v(a), v(b), v(c))
     }
     fn domain(&self) -> Domain {
         self.domain
