@@ -246,6 +246,28 @@ fn every_reduction_is_exact_at_the_extremes() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
+    /// Any text is a spec or an error, never a panic — including the grammar's own pieces
+    /// glued at random (`pit:`, `@`, `lcg:`, `=`, `,`, numbers).
+    #[test]
+    fn spec_parsing_never_panics(
+        junk in "\\PC{0,40}",
+        parts in proptest::collection::vec(
+            prop_oneof![
+                Just("pit:"), Just("@"), Just("lcg:"), Just("m="), Just("a="), Just(","),
+                Just("2^31"), Just("-1"), Just("cosine-hemisphere"), Just("ggx:alpha="),
+                Just("mt19937"), Just("seed="), Just("stdin:"), Just("0"), Just("file:"),
+            ],
+            0..12,
+        ),
+    ) {
+        let _ = GeneratorSpec::parse(&junk);
+        let glued: String = parts.concat();
+        if let Ok(s) = GeneratorSpec::parse(&glued) {
+            // A parsed spec prints as a spec that parses to itself.
+            prop_assert_eq!(GeneratorSpec::parse(&s.canonical()).unwrap().canonical(), s.canonical());
+        }
+    }
+
     #[test]
     fn lcg_step_equals_naive_formula(k in 2u32..=64, kind in 0u8..3, a in any::<u64>(), c in any::<u64>(), x in any::<u64>(), off in 1u64..1000) {
         let m: u128 = match kind {
@@ -364,6 +386,7 @@ fn pit_spec_is_the_wrapped_sampler() {
         ("pit:@mt19937", "no sampler"),
         ("pit:nonsense@mt19937", "nonsense"),
         ("pit:cosine-hemisphere@mt1993", "mt1993"),
+        (&"pit:cosine-hemisphere@".repeat(9), "nested"),
     ] {
         let e = GeneratorSpec::parse(bad).unwrap_err().to_string();
         assert!(e.contains(says), "{bad}: {e}");

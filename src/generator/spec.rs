@@ -94,6 +94,10 @@ pub const BUILT_INS: &[BuiltIn] = &[
     },
 ];
 
+/// Deepest nesting of `pit:` drivers accepted (a warp driven by another warp's PIT stream
+/// is a meaningful test; a thousand of them is a typo, and would recurse as deep).
+const MAX_PIT_DEPTH: usize = 8;
+
 /// How a generator is seeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Seed {
@@ -331,6 +335,12 @@ impl GeneratorSpec {
                     ));
                 }
                 crate::sampler::build(sampler)?;
+                if inner.matches("pit:").count() >= MAX_PIT_DEPTH {
+                    return Err(Error::invalid(
+                        what,
+                        format!("pit: nested more than {MAX_PIT_DEPTH} deep"),
+                    ));
+                }
                 return Ok(GeneratorSpec::Pit {
                     sampler: sampler.to_string(),
                     inner: Box::new(GeneratorSpec::parse(inner)?),
