@@ -425,3 +425,53 @@ fn unsorted_statistics_equal_the_sorted_ones() {
     assert!(ecdf::ks_statistics_unsorted(&[0.5, f64::NAN]).is_err());
     assert!(ecdf::ks_statistics_unsorted(&[]).is_err());
 }
+
+/// Largest third difference of ln(small tail) allowed across a regime switch. Four points
+/// x_b + (k − 1.5)·h, h = 1e-6·x_b, straddle the boundary: the smooth part of the third
+/// difference is ~L'''·h³ < 1e-16 here, rounding noise of four values each within ~1e-14 is
+/// ≤ 8e-14, and a step J between the methods at the boundary (between the middle two
+/// points) shows as 2J. So 2e-12 flags any step above the 1e-12 target (checked: a 2e-12
+/// offset in the table's remainder fails it at 4.0e-12).
+const SWITCH_TOL: f64 = 2e-12;
+
+/// Every switch between methods of the two-sided KS dispatch is seamless at the 1e-12
+/// level: the tabulated panels' edges, the table's change of fitted tail at the median,
+/// the eigenpairs' x limit, the small-matrix cost limit and the upper-tail switch at
+/// n·d² = 5, each at several n.
+#[test]
+fn ks_regime_switches_are_seamless() {
+    let mut cases: Vec<(u64, f64)> = Vec::new();
+    for n in [5_000u64, 20_000, 100_000] {
+        for x in [0.3, 0.5, kolmogorov::MEDIAN, 1.4, 2.0, 5f64.sqrt()] {
+            cases.push((n, x));
+        }
+    }
+    // Below the table's n: the eigenpairs' limit x = 0.8 and the upper switch.
+    cases.extend([(500, 0.8), (500, 5f64.sqrt()), (1000, 0.8)]);
+    // The small matrix against the eigenpairs: m = 2⌈n·d⌉ − 1 crosses 21 at n·d = 11.
+    cases.push((300, 11.0 / 300f64.sqrt()));
+    let mut worst = 0.0f64;
+    for (n, xb) in cases {
+        let h = 1e-6 * xb;
+        let l: Vec<f64> = (0..4)
+            .map(|k| {
+                let x = xb + (k as f64 - 1.5) * h;
+                let d = x / (n as f64).sqrt();
+                // One tail for all four points (the smaller one at the boundary; at the
+                // median both are ~½).
+                if xb <= kolmogorov::MEDIAN {
+                    ks::ln_cdf(n, d).unwrap()
+                } else {
+                    ks::ln_sf(n, d).unwrap()
+                }
+            })
+            .collect();
+        let d3 = (l[3] - 3.0 * l[2] + 3.0 * l[1] - l[0]).abs();
+        worst = worst.max(d3);
+        assert!(
+            d3 <= SWITCH_TOL,
+            "n={n} x={xb}: third difference {d3:.2e}, {l:?}"
+        );
+    }
+    println!("KS regime switches: worst third difference {worst:.2e}");
+}
