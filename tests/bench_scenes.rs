@@ -312,7 +312,7 @@ fn bad_input_is_a_clear_error() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["--scene", "furnaec"],
-            "unknown scene `furnaec` (did you mean `furnace`?)",
+            "unknown estimator scene `furnaec` (did you mean `furnace`?)",
         ),
         (&["--scene", "sky", "--max-samples", "0"], "--max-samples"),
         (&["--scene", "sky", "--min-samples", "0"], "--min-samples"),

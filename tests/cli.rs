@@ -719,3 +719,23 @@ fn named_generators_are_gated_normally() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(json(&o)["generators"][0].get("expected").is_none());
 }
+
+/// The two kinds of scene are told apart: naming one where the other is expected says so.
+#[test]
+fn scene_kinds_are_told_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let bench = run_in(dir.path(), &["bench", "--scene", "fullhd-64spp"]);
+    assert_eq!(bench.status.code(), Some(2));
+    assert!(
+        stderr(&bench).contains("is a scene profile"),
+        "{}",
+        stderr(&bench)
+    );
+    let run = run_in(dir.path(), &["run", "--scene", "furnace"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(
+        stderr(&run).contains("is an estimator scene"),
+        "{}",
+        stderr(&run)
+    );
+}

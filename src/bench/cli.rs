@@ -12,7 +12,8 @@ use crate::{Error, Result};
 /// `bench`: run time against error on estimators with known answers.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// The scene: furnace, sky or lattice-trap.
+    /// The estimator scene, with a known answer: furnace, sky or lattice-trap (not a scene
+    /// profile of `plan` / `run --scene`).
     #[arg(long)]
     pub scene: String,
     /// A generator spec (repeat for several). Default: mt19937, pcg32, minstd, randu.

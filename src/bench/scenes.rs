@@ -105,7 +105,21 @@ impl Scene {
             "furnace" => Ok(Scene::Furnace),
             "sky" => Ok(Scene::Sky),
             "lattice-trap" => Ok(Scene::LatticeTrap),
-            other => Err(Error::unknown("scene", other, SCENES.iter().copied())),
+            other if crate::scene::BUILT_IN.iter().any(|(n, _)| *n == other) => {
+                Err(Error::invalid(
+                    format!("bench --scene `{other}`"),
+                    format!(
+                        "that is a scene profile (for `plan` and `run --scene`); bench takes an \
+                         estimator scene: {}",
+                        SCENES.join(", ")
+                    ),
+                ))
+            }
+            other => Err(Error::unknown(
+                "estimator scene",
+                other,
+                SCENES.iter().copied(),
+            )),
         }
     }
 
