@@ -2,7 +2,7 @@
 //! expansion of the two-sided KS distribution in the central regime, fitted to the exact
 //! Poisson-process recursion of `rngharness::stats::ks::method`.
 //!
-//! Run: `cargo run --release --example ks_table` (about a minute on two cores). The output
+//! Run: `cargo run --release --example ks_table` (about 10 s on two cores). The output
 //! is written atomically; the default test suite checks the table against the exact
 //! recursion, so a stale or hand-edited table fails there.
 
