@@ -171,15 +171,21 @@ fn short_period_lcg_fails_when_the_stream_wraps() {
     }
 }
 
-/// A generator that emits every word of an inner one twice (x, x, y, y, …).
-struct Repeat {
+/// A deliberately broken generator: an inner one whose words pass through `step`, which
+/// may read the inner generator as it likes (the known-bad inputs of the tests below).
+struct Broken {
+    name: &'static str,
     inner: Box<dyn Generator>,
     pending: Option<u64>,
+    step: Step,
 }
 
-impl Generator for Repeat {
+/// One word of a [`Broken`] generator from its inner one (and a word held back).
+type Step = fn(&mut dyn Generator, &mut Option<u64>) -> Option<u64>;
+
+impl Generator for Broken {
     fn name(&self) -> String {
-        format!("repeat({})", self.inner.name())
+        format!("{}({})", self.name, self.inner.name())
     }
     fn bits(&self) -> u32 {
         self.inner.bits()
@@ -191,53 +197,42 @@ impl Generator for Repeat {
         self.inner.uniform_map()
     }
     fn next_word(&mut self) -> Option<u64> {
-        match self.pending.take() {
-            Some(w) => Some(w),
-            None => {
-                let w = self.inner.next_word()?;
-                self.pending = Some(w);
-                Some(w)
-            }
+        (self.step)(self.inner.as_mut(), &mut self.pending)
+    }
+}
+
+/// Every word of the inner generator twice (x, x, y, y, …).
+fn repeat_step(g: &mut dyn Generator, pending: &mut Option<u64>) -> Option<u64> {
+    match pending.take() {
+        Some(w) => Some(w),
+        None => {
+            let w = g.next_word()?;
+            *pending = Some(w);
+            Some(w)
         }
     }
 }
 
-/// A generator whose top bit is cleared whenever its low 4 bits are zero: P(top bit) =
-/// 15/32 instead of 1/2.
-struct Biased {
-    inner: Box<dyn Generator>,
-}
-
-impl Generator for Biased {
-    fn name(&self) -> String {
-        format!("biased({})", self.inner.name())
-    }
-    fn bits(&self) -> u32 {
-        self.inner.bits()
-    }
-    fn range(&self) -> (u64, u64) {
-        self.inner.range()
-    }
-    fn uniform_map(&self) -> UniformMap {
-        self.inner.uniform_map()
-    }
-    fn next_word(&mut self) -> Option<u64> {
-        let w = self.inner.next_word()?;
-        let top = 1u64 << (self.bits() - 1);
-        Some(if w & 15 == 0 { w & !top } else { w })
-    }
+/// The top bit cleared whenever the low 4 bits are zero: P(top bit) = 15/32 instead of 1/2.
+fn biased_step(g: &mut dyn Generator, _: &mut Option<u64>) -> Option<u64> {
+    let w = g.next_word()?;
+    let top = 1u64 << (g.bits() - 1);
+    Some(if w & 15 == 0 { w & !top } else { w })
 }
 
 fn broken(kind: &str, seed: u64) -> (GeneratorSpec, Box<dyn Generator>) {
     let spec = GeneratorSpec::parse("pcg32").unwrap();
     let inner = spec.build(Seed::Derived(seed)).unwrap();
-    let g: Box<dyn Generator> = match kind {
-        "repeat" => Box::new(Repeat {
-            inner,
-            pending: None,
-        }),
-        _ => Box::new(Biased { inner }),
+    let (name, step): (_, Step) = match kind {
+        "repeat" => ("repeat", repeat_step),
+        _ => ("biased", biased_step),
     };
+    let g: Box<dyn Generator> = Box::new(Broken {
+        name,
+        inner,
+        pending: None,
+        step,
+    });
     (spec, g)
 }
 
