@@ -161,44 +161,30 @@ pub fn pdf(x: f64) -> f64 {
 /// `fixtures/reference/kolmogorov_asymptotic_quantiles.csv`). Errors for NaN or p outside
 /// [0, 1].
 pub fn quantile(p: f64) -> Result<f64> {
-    if !(0.0..=1.0).contains(&p) {
-        return Err(Error::invalid(
-            "kolmogorov quantile: p",
-            format!("must be in [0, 1], got {p}"),
-        ));
-    }
-    if p == 0.0 {
-        return Ok(0.0);
-    }
-    if p == 1.0 {
-        return Ok(f64::INFINITY);
-    }
-    if p <= 0.5 {
-        Ok(solve(p.ln(), true))
-    } else {
-        Ok(solve((-p).ln_1p(), false))
-    }
+    quantile_of(p, false, "kolmogorov quantile: p")
 }
 
 /// The x with 1 − H(x) = q (the critical value at level q), for q ∈ [0, 1]; accurate for
 /// tiny q where 1 − q rounds to 1.
 pub fn quantile_sf(q: f64) -> Result<f64> {
-    if !(0.0..=1.0).contains(&q) {
-        return Err(Error::invalid(
-            "kolmogorov quantile_sf: q",
-            format!("must be in [0, 1], got {q}"),
-        ));
+    quantile_of(q, true, "kolmogorov quantile_sf: q")
+}
+
+/// The x where the cdf (or, with `sf`, the sf) equals t, solved on the log of whichever
+/// tail is the smaller there.
+fn quantile_of(t: f64, sf: bool, what: &str) -> Result<f64> {
+    if !(0.0..=1.0).contains(&t) {
+        return Err(Error::invalid(what, format!("must be in [0, 1], got {t}")));
     }
-    if q == 0.0 {
-        return Ok(f64::INFINITY);
+    if t == 0.0 || t == 1.0 {
+        // cdf 0 and sf 1 at x = 0; cdf 1 and sf 0 at x = ∞.
+        return Ok(if (t == 0.0) == sf { f64::INFINITY } else { 0.0 });
     }
-    if q == 1.0 {
-        return Ok(0.0);
-    }
-    if q < 0.5 {
-        Ok(solve(q.ln(), false))
+    // The given tail is solved directly while it is the smaller one (the cdf up to ½ itself).
+    if t < 0.5 || (t == 0.5 && !sf) {
+        Ok(solve(t.ln(), !sf))
     } else {
-        Ok(solve((-q).ln_1p(), true))
+        Ok(solve((-t).ln_1p(), sf))
     }
 }
 
@@ -279,6 +265,15 @@ mod tests {
         assert!((ln_sf(1e6) - (LN_2 - 2e12)).abs() < 1e-3);
         assert!(quantile(f64::NAN).is_err());
         assert!(quantile(1.5).is_err());
+        assert!(quantile_sf(f64::NAN).is_err());
+        assert!(quantile_sf(-0.1).is_err());
+        assert_eq!(quantile(0.0).unwrap(), 0.0);
+        assert_eq!(quantile(1.0).unwrap(), f64::INFINITY);
+        assert_eq!(quantile_sf(0.0).unwrap(), f64::INFINITY);
+        assert_eq!(quantile_sf(1.0).unwrap(), 0.0);
+        // Both ends of the median agree: H(x_½) = ½ whichever tail is given.
+        assert!((quantile(0.5).unwrap() - MEDIAN).abs() < 1e-15);
+        assert!((quantile_sf(0.5).unwrap() - MEDIAN).abs() < 1e-15);
     }
 
     #[test]
