@@ -280,7 +280,16 @@ pub struct RunArgs {
     /// The correction used with --alpha.
     #[arg(long, value_enum, default_value_t, requires = "alpha")]
     pub correction: Correction,
-    /// Worker threads for running checks in parallel (default: all cores).
+    /// Threads, progress and summary.
+    #[command(flatten)]
+    pub console: ConsoleArgs,
+}
+
+/// Options shared by the long-running commands (`run`, `bench`): threads, progress bars and
+/// the summary table.
+#[derive(Args, Debug, Clone, Default)]
+pub struct ConsoleArgs {
+    /// Worker threads (default: all cores); at least 1.
     #[arg(long)]
     pub jobs: Option<usize>,
     /// No progress bars even on a terminal.

@@ -340,19 +340,17 @@ fn run(args: &RunArgs) -> Result<u8> {
     report.bands = bands;
     report.fail_on_suspect = args.fail_on == FailOn::Suspect;
     let bar = Bar::new();
-    let show = !args.no_progress && std::io::stderr().is_terminal();
+    let jobs = args.console.jobs("run")?;
+    let show = args.console.show_progress();
     let progress: &dyn Progress = if show { &bar } else { &NoProgress };
     let battery = Battery { checks };
     let opts = BatteryOptions {
         bands,
         progress,
         replicate: args.replicate,
-        parallel: args.jobs != Some(1),
+        parallel: jobs != Some(1),
     };
-    if let Some(j) = args.jobs {
-        if j == 0 {
-            return Err(Error::invalid("--jobs", "must be at least 1"));
-        }
+    if let Some(j) = jobs {
         // The global pool can be set once per process; a second call is harmless to ignore.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(j)
@@ -455,7 +453,7 @@ fn run(args: &RunArgs) -> Result<u8> {
         }
         report::json::write_atomic(p, json.as_bytes())?;
     }
-    if !args.quiet {
+    if !args.console.quiet {
         eprint!("{}", report::console::render(&report));
         if let Some(p) = &path {
             eprintln!("report: {}", p.display());
@@ -573,5 +571,23 @@ fn list() -> Result<u8> {
     match so.write_all(out.as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout", e)),
         _ => Ok(0),
+    }
+}
+
+impl crate::cli::ConsoleArgs {
+    /// Progress bars: on a terminal, unless `--no-progress`.
+    pub fn show_progress(&self) -> bool {
+        !self.no_progress && std::io::stderr().is_terminal()
+    }
+
+    /// `--jobs`, validated (`command` names the command in the error).
+    pub fn jobs(&self, command: &str) -> Result<Option<usize>> {
+        match self.jobs {
+            Some(0) => Err(Error::invalid(
+                format!("{command} --jobs"),
+                "must be at least 1, got 0",
+            )),
+            j => Ok(j),
+        }
     }
 }

@@ -739,3 +739,20 @@ fn scene_kinds_are_told_apart() {
         stderr(&run)
     );
 }
+
+/// `--jobs 0` is refused by both long-running commands, naming the command.
+#[test]
+fn zero_jobs_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in [
+        (&["run", "minstd", "--jobs", "0"][..], "run --jobs"),
+        (
+            &["bench", "--scene", "sky", "--jobs", "0"][..],
+            "bench --jobs",
+        ),
+    ] {
+        let o = run_in(dir.path(), args);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
+    }
+}

@@ -1,7 +1,7 @@
 //! The `bench` command: run time against error on a built-in scene, written as JSON, CSV and
 //! two SVG plots under `--out`, with a summary table on stderr.
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -41,15 +41,9 @@ pub struct BenchArgs {
     /// Write the JSON here instead of under --out; `-` writes it to stdout only.
     #[arg(long)]
     pub json: Option<String>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// No progress bar even on a terminal.
-    #[arg(long)]
-    pub no_progress: bool,
-    /// Do not print the summary table.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    /// Threads, progress and summary.
+    #[command(flatten)]
+    pub console: crate::cli::ConsoleArgs,
 }
 
 struct Bar(indicatif::ProgressBar);
@@ -79,14 +73,11 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
     cfg.min_samples = args.min_samples;
     cfg.max_samples = args.max_samples;
     cfg.seed = args.seed;
-    if args.jobs == Some(0) {
-        return Err(Error::invalid("bench --jobs", "must be at least 1, got 0"));
-    }
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
+        .num_threads(args.console.jobs("bench")?.unwrap_or(0))
         .build()
         .map_err(|e| Error::Other(format!("bench: thread pool: {e}")))?;
-    let show = !args.no_progress && std::io::stderr().is_terminal();
+    let show = args.console.show_progress();
     let report = if show {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
@@ -128,7 +119,7 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
             return Err(Error::io("stdout", e));
         }
     }
-    if !args.quiet {
+    if !args.console.quiet {
         eprint!("{}", super::summary_text(&report));
     }
     Ok(0)
