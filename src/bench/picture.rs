@@ -137,26 +137,21 @@ pub fn render_all(size: usize, spp: u64, seed: u64) -> Result<Vec<Image>> {
         1024,
         seed ^ 0x5eed,
     )?;
-    let mut images = vec![
-        render(
-            &format!("MINSTD, pixel k seeded k+1, cosine, {spp} spp"),
-            "minstd",
-            "cosine-hemisphere",
-            Streams::PerPixelIndex,
-            size,
-            spp,
-            seed,
-        )?,
-        render(
-            &format!("MT19937, pixel k seeded k+1, cosine, {spp} spp"),
-            "mt19937",
-            "cosine-hemisphere",
-            Streams::PerPixelIndex,
-            size,
-            spp,
-            seed,
-        )?,
-    ];
+    // The generators side by side, each pixel's stream seeded with its index.
+    let mut images = [("MINSTD", "minstd"), ("MT19937", "mt19937")]
+        .into_iter()
+        .map(|(label, spec)| {
+            render(
+                &format!("{label}, pixel k seeded k+1, cosine, {spp} spp"),
+                spec,
+                "cosine-hemisphere",
+                Streams::PerPixelIndex,
+                size,
+                spp,
+                seed,
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
     let cosine = render(
         &format!("MT19937, cosine sampling, {spp} spp"),
         "mt19937",
