@@ -6,8 +6,8 @@
 //! generator fails by accident is about 20·2e-10 = 4e-9 per run, and the seeds are fixed, so
 //! these tests are deterministic.
 
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+use crate::common::pipe_into;
+use std::process::{Command, Output};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rngharness"))
@@ -127,28 +127,6 @@ fn mt19937_has_linear_complexity_19937_and_pcg32_does_not() {
         "{}",
         j["generators"][0]["checks"][0]
     );
-}
-
-fn pipe_into(args: &[&str], bytes: &[u8]) -> (Output, serde_json::Value) {
-    let dir = tempfile::tempdir().unwrap();
-    let mut child = bin()
-        .args(args)
-        .args(["--json", "-", "--quiet"])
-        .current_dir(dir.path())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stdin = child.stdin.take().unwrap();
-    let data = bytes.to_vec();
-    let writer = std::thread::spawn(move || {
-        let _ = stdin.write_all(&data);
-    });
-    let o = child.wait_with_output().unwrap();
-    writer.join().unwrap();
-    let j = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
-    (o, j)
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The command line: acceptance values of the period check, the default job, `gen`, streams,
 //! and every kind of bad input (exit 2, a message naming the input, no file left behind).
 
-use std::io::Write;
+use crate::common::pipe_into;
 use std::process::{Command, Output, Stdio};
 
 fn bin() -> Command {
@@ -256,26 +256,12 @@ fn stdin_and_file_streams_feed_the_battery() {
         .unwrap()
         .stdout;
     assert_eq!(words.len(), 400_000);
-    let mut child = bin()
-        .args([
-            "run",
-            "stdin:u32le",
-            "--check",
-            "cycle:budget=50000",
-            "--json",
-            "-",
-        ])
-        .current_dir(dir.path())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The harness stops reading once the check has its words, so the pipe may close early.
-    let _ = child.stdin.take().unwrap().write_all(&words);
-    let o = child.wait_with_output().unwrap();
+    let (o, j) = pipe_into(
+        &["run", "stdin:u32le", "--check", "cycle:budget=50000"],
+        &words,
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let c = &json(&o)["generators"][0]["checks"][0];
+    let c = &j["generators"][0]["checks"][0];
     assert_eq!(c["samples"], 50000);
     // A file that repeats itself is caught.
     let path = dir.path().join("loop.bin");

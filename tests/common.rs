@@ -13,3 +13,30 @@ pub fn root() -> PathBuf {
 pub fn reference(name: &str) -> PathBuf {
     root().join("fixtures/reference").join(name)
 }
+
+/// Run the binary with `args` (plus `--json - --quiet`) in a fresh directory, writing
+/// `bytes` to its stdin from a thread (the harness may stop reading early: a closed pipe is
+/// not an error); the output and the JSON report (null when stdout is not JSON).
+pub fn pipe_into(args: &[&str], bytes: &[u8]) -> (std::process::Output, serde_json::Value) {
+    use std::io::Write as _;
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+        .args(args)
+        .args(["--json", "-", "--quiet"])
+        .current_dir(dir.path())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let data = bytes.to_vec();
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&data);
+    });
+    let o = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    let j = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
+    (o, j)
+}
