@@ -682,27 +682,7 @@ pub fn erfcx(x: f64) -> f64 {
         sum
     } else {
         // erfcx(x) = 1/√π · 1/K, K = x + (1/2)/(x + (2/2)/(x + (3/2)/(x + …))).
-        let tiny = 1e-300;
-        let mut f = x;
-        let mut cc = f;
-        let mut d = 0.0;
-        for n in 1..500 {
-            let an = n as f64 * 0.5;
-            d = x + an * d;
-            if d == 0.0 {
-                d = tiny;
-            }
-            cc = x + an / cc;
-            if cc == 0.0 {
-                cc = tiny;
-            }
-            d = 1.0 / d;
-            let delta = cc * d;
-            f *= delta;
-            if (delta - 1.0).abs() <= 1e-16 {
-                break;
-            }
-        }
+        let f = lentz(x, 500, |n| (n * 0.5, x));
         1.0 / (f * PI.sqrt())
     }
 }
@@ -917,21 +897,18 @@ fn q_small_a(a: f64, x: f64) -> f64 {
     u + v
 }
 
-/// ln Q by Legendre's continued fraction
-/// `Q = x^a e^{−x}/Γ(a+1) · a / (x+1−a − 1(1−a)/(x+3−a − 2(2−a)/(x+5−a − …)))`
-/// (modified Lentz; it terminates exactly for integer a).
-fn ln_q_cf(a: f64, x: f64) -> f64 {
+/// The continued fraction b₀ + a₁/(b₁ + a₂/(b₂ + …)) by the modified Lentz method, with
+/// (aₙ, bₙ) = `term(n)` for n = 1, 2, …, until a step changes the value by ≤ 1e-16
+/// relative or `max_terms` terms are used. Zero denominators are replaced by 1e-300
+/// (Lentz's device), so a fraction that terminates exactly (bₙ + … = 0) does not divide
+/// by zero.
+fn lentz(b0: f64, max_terms: u32, mut term: impl FnMut(f64) -> (f64, f64)) -> f64 {
     let tiny = 1e-300;
-    let mut f = x + 1.0 - a;
-    if f == 0.0 {
-        f = tiny;
-    }
+    let mut f = if b0 == 0.0 { tiny } else { b0 };
     let mut c = f;
     let mut d = 0.0;
-    let mut n = 1.0;
-    while n < 100_000.0 {
-        let an = -n * (n - a);
-        let bn = x + 2.0 * n + 1.0 - a;
+    for n in 1..max_terms {
+        let (an, bn) = term(n as f64);
         d = bn + an * d;
         if d == 0.0 {
             d = tiny;
@@ -946,8 +923,17 @@ fn ln_q_cf(a: f64, x: f64) -> f64 {
         if (delta - 1.0).abs() <= 1e-16 {
             break;
         }
-        n += 1.0;
     }
+    f
+}
+
+/// ln Q by Legendre's continued fraction
+/// `Q = x^a e^{−x}/Γ(a+1) · a / (x+1−a − 1(1−a)/(x+3−a − 2(2−a)/(x+5−a − …)))`
+/// (modified Lentz; it terminates exactly for integer a).
+fn ln_q_cf(a: f64, x: f64) -> f64 {
+    let f = lentz(x + 1.0 - a, 100_000, |n| {
+        (-n * (n - a), x + 2.0 * n + 1.0 - a)
+    });
     ln_gamma_prefactor(a, x) + a.ln() - f.ln()
 }
 
