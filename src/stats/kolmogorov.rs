@@ -40,21 +40,32 @@ pub const MEDIAN: f64 = 0.827_573_555_189_907_7;
 
 const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_7;
 
+/// Σ_{k ≥ k0} term(k) — with alternating signs (+, −, +, … from k0) when `alternate` —
+/// adding terms until one no longer changes the sum: every series here converges faster
+/// than geometrically, so the first term below half an ulp of the sum ends it.
+#[inline]
+fn sum_series(k0: f64, alternate: bool, mut term: impl FnMut(f64) -> f64) -> f64 {
+    let mut s = 0.0;
+    let mut k = k0;
+    let mut sign = 1.0;
+    loop {
+        let s1 = s + sign * term(k);
+        if s1 == s {
+            return s;
+        }
+        s = s1;
+        if alternate {
+            sign = -sign;
+        }
+        k += 1.0;
+    }
+}
+
 /// ln H(x) from the theta series (for 0 < x < MEDIAN).
 fn ln_cdf_theta(x: f64) -> f64 {
     let c = PI * PI / (8.0 * x * x);
     // Σ_{k≥2} exp(−((2k−1)² − 1)·c) = Σ exp(−4k(k−1)·c)
-    let mut s = 0.0;
-    let mut k = 2.0f64;
-    loop {
-        let t = (-4.0 * k * (k - 1.0) * c).exp();
-        let s1 = s + t;
-        if s1 == s {
-            break;
-        }
-        s = s1;
-        k += 1.0;
-    }
+    let s = sum_series(2.0, false, |k| (-4.0 * k * (k - 1.0) * c).exp());
     LN_SQRT_2PI - x.ln() - c + s.ln_1p()
 }
 
@@ -62,19 +73,7 @@ fn ln_cdf_theta(x: f64) -> f64 {
 fn ln_sf_alternating(x: f64) -> f64 {
     let x2 = x * x;
     // 1 + Σ_{k≥2} (−1)^(k−1) exp(−2(k²−1)x²)
-    let mut s = 0.0;
-    let mut k = 2.0f64;
-    let mut sign = -1.0;
-    loop {
-        let t = (-2.0 * (k * k - 1.0) * x2).exp();
-        let s1 = s + sign * t;
-        if s1 == s {
-            break;
-        }
-        s = s1;
-        sign = -sign;
-        k += 1.0;
-    }
+    let s = -sum_series(2.0, true, |k| (-2.0 * (k * k - 1.0) * x2).exp());
     LN_2 - 2.0 * x2 + s.ln_1p()
 }
 
@@ -122,34 +121,14 @@ pub fn pdf(x: f64) -> f64 {
     if x < MEDIAN {
         // d/dx √(2π)/x Σ e^{−c_k/x²} = √(2π) Σ e^{−c_k/x²} (2c_k/x⁴ − 1/x²)
         let x2 = x * x;
-        let mut s = 0.0;
-        let mut k = 1.0f64;
-        loop {
+        let s = sum_series(1.0, false, |k| {
             let ck = (2.0 * k - 1.0).powi(2) * PI * PI / 8.0;
-            let t = (-ck / x2).exp() * (2.0 * ck / (x2 * x2) - 1.0 / x2);
-            let s1 = s + t;
-            if s1 == s || t == 0.0 {
-                break;
-            }
-            s = s1;
-            k += 1.0;
-        }
+            (-ck / x2).exp() * (2.0 * ck / (x2 * x2) - 1.0 / x2)
+        });
         (2.0 * PI).sqrt() * s
     } else {
         // −d/dx 2Σ(−1)^(k−1) e^{−2k²x²} = 8x Σ (−1)^(k−1) k² e^{−2k²x²}
-        let mut s = 0.0;
-        let mut k = 1.0f64;
-        let mut sign = 1.0;
-        loop {
-            let t = k * k * (-2.0 * k * k * x * x).exp();
-            let s1 = s + sign * t;
-            if s1 == s {
-                break;
-            }
-            s = s1;
-            sign = -sign;
-            k += 1.0;
-        }
+        let s = sum_series(1.0, true, |k| k * k * (-2.0 * k * k * x * x).exp());
         8.0 * x * s
     }
 }
