@@ -34,14 +34,13 @@
 
 pub mod bench;
 pub mod check;
-pub mod cli;
-pub mod commands;
-pub mod dist;
 pub mod error;
 pub mod generator;
 pub mod lattice;
+pub mod outcome;
 pub mod profile;
 pub mod report;
+pub mod run;
 pub mod sampler;
 pub mod scene;
 pub mod stats;

@@ -1,9 +1,10 @@
 //! The `rngharness` command: parse, run, exit status (0 pass, 1 a check failed, 2 error).
+//! Everything of the command line lives in [`cmd`], which only this binary compiles.
 
-use clap::Parser;
+mod cmd;
+
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = rngharness::cli::Cli::parse();
-    ExitCode::from(rngharness::commands::main(cli))
+    ExitCode::from(cmd::main())
 }

@@ -121,3 +121,7 @@ impl Profile {
             .collect()
     }
 }
+
+/// The run seed when neither the command line nor the profile gives one (TestU01's
+/// customary seed, also the seed of the SmallCrush reference runs the tests compare with).
+pub const DEFAULT_SEED: u64 = 12345;

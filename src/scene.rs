@@ -291,7 +291,7 @@ impl Plan {
         // Period.
         let period_log2 = match spec.lcg_params() {
             Some(p) => {
-                let seed = p.reduce_seed(crate::commands::DEFAULT_SEED);
+                let seed = p.reduce_seed(crate::profile::DEFAULT_SEED);
                 let t = crate::theory::analyze_lcg(p.m, p.a as u128, p.c as u128, seed as u128)?;
                 Some((t.orbit.period as f64).log2())
             }

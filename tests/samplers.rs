@@ -416,10 +416,12 @@ fn samples_from_another_program_pass_and_fail_the_wrong_pdf() {
         return;
     };
     let bands = Bands::default();
-    let good = sampler::cli::test_file(&path, "cosine-hemisphere", Columns::Auto, &bands).unwrap();
+    let good =
+        sampler::samples::test_file(&path, "cosine-hemisphere", Columns::Auto, &bands).unwrap();
     assert_eq!(good.n, 20_000);
     assert_passes(&good);
-    let bad = sampler::cli::test_file(&path, "uniform-hemisphere", Columns::Auto, &bands).unwrap();
+    let bad =
+        sampler::samples::test_file(&path, "uniform-hemisphere", Columns::Auto, &bands).unwrap();
     assert_eq!(bad.verdict(), Verdict::Fail, "{}", bad.summary());
     for (_, p) in bad.p_values() {
         assert!(smaller_tail(&p) < CONTROL_P, "{}", bad.summary());
@@ -540,8 +542,9 @@ fn samples_outside_the_support_fail_and_never_pass() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sphere.csv");
     std::fs::write(&path, text).unwrap();
-    let r = sampler::cli::test_file(&path, "cosine-hemisphere", Columns::Xyz, &Bands::default())
-        .unwrap();
+    let r =
+        sampler::samples::test_file(&path, "cosine-hemisphere", Columns::Xyz, &Bands::default())
+            .unwrap();
     let c = r.chi2.as_ref().unwrap();
     assert!(c.zero_pdf_samples > 400, "{}", r.summary());
     assert_eq!(c.p_value.p(), 0.0);

@@ -32,7 +32,6 @@
 //! [`derive_seed`](crate::check::derive_seed)(run seed, key), so every number except the
 //! timings depends only on the run seed, not on threads or on which other configurations ran.
 
-pub mod cli;
 pub mod picture;
 pub mod scenes;
 
@@ -45,9 +44,6 @@ pub use scenes::{Scene, Strategy};
 
 use crate::generator::{GeneratorSpec, Seed};
 use crate::{Error, Result};
-
-/// Schema version of [`BenchReport`].
-pub const SCHEMA_VERSION: u32 = 1;
 
 /// The default generators.
 pub const DEFAULT_GENERATORS: &[&str] = &["mt19937", "pcg32", "minstd", "randu"];
@@ -221,10 +217,6 @@ pub struct ConfigResult {
 /// The bench's report; this struct is its JSON schema.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
-    /// [`SCHEMA_VERSION`].
-    pub schema_version: u32,
-    /// Tool version.
-    pub tool_version: String,
     /// Scene name.
     pub scene: String,
     /// What the scene is and its exact value.
@@ -342,8 +334,6 @@ pub fn run(cfg: &BenchConfig, progress: &dyn BenchProgress) -> Result<BenchRepor
     }
     let budget = equal_time(&mut configs);
     Ok(BenchReport {
-        schema_version: SCHEMA_VERSION,
-        tool_version: env!("CARGO_PKG_VERSION").into(),
         scene: scene.name().into(),
         scene_description: scene.describe(),
         seed: cfg.seed,
@@ -503,13 +493,6 @@ fn equal_time(configs: &mut [ConfigResult]) -> Option<f64> {
         });
     }
     Some(budget)
-}
-
-/// The report as pretty JSON.
-pub fn to_json(r: &BenchReport) -> String {
-    let mut s = serde_json::to_string_pretty(r).expect("the report serialises");
-    s.push('\n');
-    s
 }
 
 /// Every point as CSV (one row per configuration and sample count).

@@ -1,16 +1,9 @@
-//! JSON output: rendering (pure) and atomic writing.
+//! Atomic writing of every file the tool writes (JSON is rendered by
+//! [`super::envelope::Document`]).
 
-use super::Report;
 use crate::{Error, Result};
 use std::io::Write;
 use std::path::Path;
-
-/// The report as pretty JSON with a trailing newline.
-pub fn render(report: &Report) -> String {
-    let mut s = serde_json::to_string_pretty(report).expect("a report always serializes");
-    s.push('\n');
-    s
-}
 
 /// Write `bytes` to `path` atomically: a temporary file beside it, flushed, then renamed over
 /// `path`. On any error the temporary file is removed and `path` is untouched.

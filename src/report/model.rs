@@ -1,31 +1,11 @@
-//! The report of a run. Its serde form is the documented JSON schema (`schema_version`);
-//! fields are only ever added within a schema version.
+//! The report of a run: its serde form, inside the [`super::envelope`], is the documented
+//! JSON schema; fields are only ever added within a schema version. Data only: the verdict
+//! policy that fills `summary` lives in `run::policy`.
 
 use crate::check::{Outcome, Verdict};
 use crate::stats::{Bands, PValue};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-
-/// The JSON schema version. Version 1: this layout.
-pub const SCHEMA_VERSION: u32 = 1;
-
-/// Name and version of the tool that wrote a report.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Tool {
-    /// `rngharness`.
-    pub name: String,
-    /// The crate version.
-    pub version: String,
-}
-
-impl Default for Tool {
-    fn default() -> Self {
-        Tool {
-            name: env!("CARGO_PKG_NAME").into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-        }
-    }
-}
 
 /// One check's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -111,13 +91,36 @@ pub struct Summary {
     pub exit_code: u8,
 }
 
+/// How p-values are adjusted across a run's family of checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Correction {
+    /// Holm's step-down: valid under any dependence between the checks.
+    Holm,
+    /// Šidák: exact for independent checks (every check draws its own stream).
+    Sidak,
+}
+
+impl Correction {
+    /// Every p-value of `ps` adjusted for the family `ps`, in order.
+    pub fn adjust(self, ps: &[PValue]) -> Vec<PValue> {
+        match self {
+            Correction::Sidak => ps
+                .iter()
+                .map(|p| crate::stats::pvalue::sidak(p, ps.len()))
+                .collect(),
+            Correction::Holm => crate::stats::pvalue::holm(ps),
+        }
+    }
+}
+
 /// Family-wise gating: with `--alpha A`, every p-valued check is judged on its p-value
 /// adjusted across the run (Holm by default, or Šidák), failing when the adjusted smaller tail
 /// is below A/2 — so the chance that a run of good generators fails anywhere is at most A.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FamilyGate {
     /// `holm` or `sidak`.
-    pub correction: String,
+    pub correction: Correction,
     /// The family-wise level.
     pub alpha: f64,
     /// How many p-values the family has.
@@ -127,14 +130,8 @@ pub struct FamilyGate {
 /// The result of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
-    /// See [`SCHEMA_VERSION`].
-    pub schema_version: u32,
-    /// The tool that wrote it.
-    pub tool: Tool,
     /// True while the run is still going (or if it died): the report is incomplete.
     pub partial: bool,
-    /// The command line.
-    pub command: Vec<String>,
     /// The profile, if one was used.
     pub profile: Option<String>,
     /// The run seed.
@@ -156,13 +153,11 @@ pub struct Report {
 }
 
 impl Report {
-    /// An empty, partial report.
-    pub fn new(command: Vec<String>, profile: Option<String>, run_seed: Option<u64>) -> Self {
+    /// An empty, partial report (the envelope is added when it is written, see
+    /// [`super::envelope`]).
+    pub fn new(profile: Option<String>, run_seed: Option<u64>) -> Self {
         Report {
-            schema_version: SCHEMA_VERSION,
-            tool: Tool::default(),
             partial: true,
-            command,
             profile,
             run_seed,
             bands: Bands::default(),
@@ -174,87 +169,8 @@ impl Report {
         }
     }
 
-    /// Apply family-wise gating: adjust every p-value of the run with `correction`
-    /// (`holm` or `sidak`) and set the verdicts of p-valued checks to pass or fail at `alpha`.
-    pub fn apply_family_gate(&mut self, correction: &str, alpha: f64) {
-        let mut ps = Vec::new();
-        for g in &self.generators {
-            for c in &g.checks {
-                if let Some(p) = c.outcome.p_value {
-                    ps.push(p);
-                }
-            }
-        }
-        let adjusted = match correction {
-            "sidak" => ps
-                .iter()
-                .map(|p| crate::stats::pvalue::sidak(p, ps.len()))
-                .collect(),
-            _ => crate::stats::pvalue::holm(&ps),
-        };
-        let mut it = adjusted.into_iter();
-        for g in &mut self.generators {
-            for c in &mut g.checks {
-                if c.outcome.p_value.is_some() {
-                    let adj = it.next().expect("one adjusted p per p-value");
-                    let fail = adj.ln_min_tail() < (alpha / 2.0).ln();
-                    if matches!(
-                        c.outcome.verdict,
-                        Verdict::Pass | Verdict::Suspect | Verdict::Fail
-                    ) {
-                        c.outcome.verdict = if fail { Verdict::Fail } else { Verdict::Pass };
-                    }
-                    c.adjusted_p = Some(adj);
-                }
-            }
-        }
-        self.family = Some(FamilyGate {
-            correction: correction.to_string(),
-            alpha,
-            family_size: ps.len(),
-        });
-    }
-
-    /// Recount the summary and the exit status. When every generator carries an expectation
-    /// (the profile's default set, run as a self-test), the status is 0 exactly when all did
-    /// as expected, 1 otherwise (2 still wins for errors).
-    pub fn summarize(&mut self) {
-        for g in &mut self.generators {
-            if let Some(e) = &g.expected {
-                let failed = g.checks.iter().any(|c| c.outcome.verdict == Verdict::Fail);
-                g.as_expected = Some(failed == (e == "fail"));
-            }
-        }
-        let mut s = Summary::default();
-        for c in self.generators.iter().flat_map(|g| &g.checks) {
-            s.checks += 1;
-            match c.outcome.verdict {
-                Verdict::Pass => s.pass += 1,
-                Verdict::Suspect => s.suspect += 1,
-                Verdict::Fail => s.fail += 1,
-                Verdict::Skipped { .. } => s.skipped += 1,
-                Verdict::NotRun { .. } => s.not_run += 1,
-                Verdict::Info => s.info += 1,
-                Verdict::Error { .. } => s.error += 1,
-            }
-        }
-        let self_test =
-            !self.generators.is_empty() && self.generators.iter().all(|g| g.as_expected.is_some());
-        s.exit_code = if self_test {
-            if s.error > 0 || s.not_run > 0 {
-                2
-            } else if self.generators.iter().all(|g| g.as_expected == Some(true)) {
-                0
-            } else {
-                1
-            }
-        } else if s.fail > 0 || (self.fail_on_suspect && s.suspect > 0) {
-            1
-        } else if s.error > 0 || s.not_run > 0 {
-            2
-        } else {
-            0
-        };
-        self.summary = s;
+    /// Every check of every generator, in report order.
+    pub fn checks(&self) -> impl Iterator<Item = &CheckReport> {
+        self.generators.iter().flat_map(|g| &g.checks)
     }
 }

@@ -24,7 +24,7 @@ use super::{Domain, MANIFOLD_TOLERANCE, Point};
 use crate::{Error, Result};
 
 /// Which columns a sample file has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Columns {
     /// From the header, or from the number of fields (see the module docs).

@@ -21,7 +21,6 @@
 //! from `cargo test`; [`file`](mod@file) reads samples written by another program.
 
 pub mod chi2;
-pub mod cli;
 pub mod controls;
 pub mod custom;
 pub mod file;
@@ -29,6 +28,7 @@ pub mod ks;
 pub mod pit;
 pub mod plots;
 pub mod run;
+pub mod samples;
 pub mod warps;
 
 pub use custom::{WarpResult, WarpTest};

@@ -1,9 +1,11 @@
 //! The `dist` and `table` commands: our distributions and tables as JSON, CSV or text, so
 //! anyone can check the numbers behind a verdict against their own tools.
 
-use crate::cli::{DistArgs, DistKind, TableArgs, TableFormat, TableKind};
-use crate::stats::{PValue, chi2, discrete, kolmogorov, ks, smirnov, tables};
-use crate::{Error, Result};
+use super::output::{self, Target};
+use crate::cmd::args::{DistArgs, DistKind, TableArgs, TableFormat, TableKind};
+use rngharness::report::Envelope;
+use rngharness::stats::{PValue, chi2, discrete, kolmogorov, ks, smirnov, tables};
+use rngharness::{Error, Result};
 use serde::Serialize;
 use serde_json::json;
 
@@ -109,12 +111,12 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
     })
 }
 
-/// `rngharness dist …`: the JSON text.
-pub fn dist_json(args: &DistArgs) -> Result<String> {
+/// `rngharness dist …`: the value as JSON, on stdout or in `--json PATH`.
+pub fn dist_command(args: &DistArgs) -> Result<u8> {
     let v = evaluate(&args.which)?;
-    let mut s = serde_json::to_string_pretty(&v).expect("plain data serializes");
-    s.push('\n');
-    Ok(s)
+    let target = Target::resolve(Some(&args.json), std::path::Path::new("."), String::new);
+    target.write(&Envelope::new("dist").wrap(&v).to_json())?;
+    Ok(0)
 }
 
 /// Parse `1..40` (inclusive) or `10,20,50`.
@@ -143,17 +145,21 @@ pub fn parse_ns(text: &str) -> Result<Vec<u64>> {
         .collect()
 }
 
-/// `rngharness table …`: the rendered text.
-pub fn table_text(args: &TableArgs) -> Result<String> {
+/// `rngharness table …`: the table on stdout.
+pub fn table_command(args: &TableArgs) -> Result<u8> {
+    output::stdout(&table_text(args)?)?;
+    Ok(0)
+}
+
+/// The rendered table: text, CSV, or JSON in its envelope.
+fn table_text(args: &TableArgs) -> Result<String> {
     match args.which {
         TableKind::Kolmogorov => {
             let t = tables::kolmogorov_table();
             Ok(match args.format {
                 TableFormat::Text => t.to_text(),
                 TableFormat::Csv => t.to_csv(),
-                TableFormat::Json => {
-                    serde_json::to_string_pretty(&t).expect("plain data serializes") + "\n"
-                }
+                TableFormat::Json => Envelope::new("table").wrap(&t).to_json(),
             })
         }
         TableKind::KsCritical => {
@@ -162,9 +168,7 @@ pub fn table_text(args: &TableArgs) -> Result<String> {
             Ok(match args.format {
                 TableFormat::Text => t.to_text(),
                 TableFormat::Csv => t.to_csv(),
-                TableFormat::Json => {
-                    serde_json::to_string_pretty(&t).expect("plain data serializes") + "\n"
-                }
+                TableFormat::Json => Envelope::new("table").wrap(&t).to_json(),
             })
         }
     }

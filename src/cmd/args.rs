@@ -28,12 +28,12 @@ pub enum Command {
     /// samplers) and list what is skipped and why.
     Plan(PlanArgs),
     /// Run time against error on path-tracing estimators with known answers.
-    Bench(crate::bench::cli::BenchArgs),
+    Bench(crate::cmd::bench::BenchArgs),
     /// Render the comparison pictures (MINSTD vs MT19937 per-pixel seeding at equal samples;
     /// uniform vs cosine sampling at equal time) as PNGs.
     Render(RenderArgs),
     /// Test a Monte Carlo warp (built-in or samples from a file) against its exact pdf.
-    Sampler(crate::sampler::cli::SamplerArgs),
+    Sampler(crate::cmd::sampler::SamplerArgs),
     /// The spectral test of LCGs and lattice plots of any generator (pairs, triples, S_t).
     Lattice(LatticeArgs),
     /// Evaluate a distribution (cdf, sf and their logs) as JSON, to compare with other tools.
@@ -339,4 +339,48 @@ pub struct GenArgs {
     /// Seed (default 12345).
     #[arg(long, short = 's')]
     pub seed: Option<u64>,
+}
+
+impl ConsoleArgs {
+    /// Progress bars: on a terminal, unless `--no-progress`.
+    pub fn show_progress(&self) -> bool {
+        !self.no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr())
+    }
+
+    /// `--jobs`, validated (`command` names the command in the error).
+    pub fn jobs(&self, command: &str) -> rngharness::Result<Option<usize>> {
+        match self.jobs {
+            Some(0) => Err(rngharness::Error::invalid(
+                format!("{command} --jobs"),
+                "must be at least 1, got 0",
+            )),
+            j => Ok(j),
+        }
+    }
+}
+
+/// `sampler --columns`: the sample file's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum ColumnsArg {
+    /// From the header, or from the number of fields (see the module docs).
+    #[default]
+    Auto,
+    /// x, y, z.
+    Xyz,
+    /// θ, φ in radians.
+    ThetaPhi,
+    /// x, y on the unit disk.
+    Xy,
+}
+
+impl From<ColumnsArg> for rngharness::sampler::file::Columns {
+    fn from(c: ColumnsArg) -> Self {
+        use rngharness::sampler::file::Columns;
+        match c {
+            ColumnsArg::Auto => Columns::Auto,
+            ColumnsArg::Xyz => Columns::Xyz,
+            ColumnsArg::ThetaPhi => Columns::ThetaPhi,
+            ColumnsArg::Xy => Columns::Xy,
+        }
+    }
 }

@@ -1,13 +1,13 @@
 //! The `bench` command: run time against error on a built-in scene, written as JSON, CSV and
 //! two SVG plots under `--out`, with a summary table on stderr.
 
-use std::io::Write;
-use std::path::PathBuf;
-
+use super::output::{self, Target};
+use super::progress::PathsBar;
 use clap::Args;
-
-use super::{BenchConfig, BenchProgress, NoBenchProgress, Scene, Strategy};
-use crate::{Error, Result};
+use rngharness::bench::{self, BenchConfig, NoBenchProgress, Scene, Strategy};
+use rngharness::report::Envelope;
+use rngharness::{Error, Result};
+use std::path::PathBuf;
 
 /// `bench`: run time against error on estimators with known answers.
 #[derive(Debug, Args)]
@@ -43,18 +43,7 @@ pub struct BenchArgs {
     pub json: Option<String>,
     /// Threads, progress and summary.
     #[command(flatten)]
-    pub console: crate::cli::ConsoleArgs,
-}
-
-struct Bar(indicatif::ProgressBar);
-
-impl BenchProgress for Bar {
-    fn start(&self, total: u64) {
-        self.0.set_length(total);
-    }
-    fn advance(&self, paths: u64) {
-        self.0.inc(paths);
-    }
+    pub console: crate::cmd::args::ConsoleArgs,
 }
 
 /// Run the `bench` command; returns the exit status (0; errors exit 2 through the caller).
@@ -88,39 +77,28 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
             .progress_chars("=> "),
         );
         bar.set_message(scene.name().to_string());
-        let bar = Bar(bar);
-        let r = pool.install(|| super::run(&cfg, &bar));
+        let bar = PathsBar(bar);
+        let r = pool.install(|| bench::run(&cfg, &bar));
         bar.0.finish_and_clear();
         r?
     } else {
-        pool.install(|| super::run(&cfg, &NoBenchProgress))?
+        pool.install(|| bench::run(&cfg, &NoBenchProgress))?
     };
-    let json = super::to_json(&report);
-    let stdout_json = args.json.as_deref() == Some("-");
-    if !stdout_json {
-        std::fs::create_dir_all(&args.out)
-            .map_err(|e| Error::io(args.out.display().to_string(), e))?;
-        let base = args.out.join(format!("bench-{}", scene.name()));
-        let path = |ext: &str| PathBuf::from(format!("{}{ext}", base.display()));
-        let json_path = match &args.json {
-            Some(p) => PathBuf::from(p),
-            None => path(".json"),
-        };
-        crate::report::json::write_atomic(&json_path, json.as_bytes())?;
-        crate::report::json::write_atomic(&path(".csv"), super::to_csv(&report)?.as_bytes())?;
-        let (by_n, by_t) = super::to_svg(&report)?;
-        crate::report::json::write_atomic(&path("-samples.svg"), by_n.as_bytes())?;
-        crate::report::json::write_atomic(&path("-time.svg"), by_t.as_bytes())?;
-    } else {
-        let mut so = std::io::stdout().lock();
-        if let Err(e) = so.write_all(json.as_bytes()).and_then(|_| so.flush())
-            && e.kind() != std::io::ErrorKind::BrokenPipe
-        {
-            return Err(Error::io("stdout", e));
-        }
+    let json = Envelope::new("bench").wrap(&report).to_json();
+    let base = args.out.join(format!("bench-{}", scene.name()));
+    let path = |ext: &str| PathBuf::from(format!("{}{ext}", base.display()));
+    let target = Target::resolve(args.json.as_deref(), &args.out, || {
+        format!("bench-{}", scene.name())
+    });
+    if target != Target::Stdout {
+        output::file(&path(".csv"), bench::to_csv(&report)?.as_bytes())?;
+        let (by_n, by_t) = bench::to_svg(&report)?;
+        output::file(&path("-samples.svg"), by_n.as_bytes())?;
+        output::file(&path("-time.svg"), by_t.as_bytes())?;
     }
+    target.write(&json)?;
     if !args.console.quiet {
-        eprint!("{}", super::summary_text(&report));
+        eprint!("{}", bench::summary_text(&report));
     }
     Ok(0)
 }

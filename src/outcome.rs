@@ -1,0 +1,3 @@
+//! Low-level outcome types, used by checks, warps and reports alike.
+
+pub use crate::check::{Outcome, Statistic, Verdict};

@@ -1,0 +1,281 @@
+//! [`RunPlan`]: one validated value that says everything a run will do — the sources with
+//! their seeds and expectations, the checks with their sizes, the verdict bands, the
+//! family-wise gate, replication and parallelism — built from a [`Profile`] or a scene
+//! [`Plan`] plus the command line's [`Overrides`]. Every validation of a run happens here, so
+//! a run that starts has nothing left to refuse, and an error names the field and the fix.
+
+use crate::check::{self, Battery, Check, CheckParams};
+use crate::generator::GeneratorSpec;
+use crate::generator::spec::parse_number;
+use crate::profile::{DEFAULT_SEED, Profile};
+use crate::report::Correction;
+use crate::scene::Plan;
+use crate::stats::Bands;
+use crate::{Error, Result};
+
+/// What the command line adds to, or overrides in, a profile or scene.
+#[derive(Debug, Clone)]
+pub struct Overrides {
+    /// Generator specs; empty: the profile's default set, run as a self-test.
+    pub specs: Vec<String>,
+    /// Check specs (`id:key=value,…`); empty: the profile's checks.
+    pub checks: Vec<String>,
+    /// `--seed`: a number (`2^k±d`, `0x…`) or `random`.
+    pub seed: Option<String>,
+    /// SUSPECT below this tail (validated: `0 < fail ≤ suspect < 0.5`).
+    pub suspect_below: f64,
+    /// FAIL below this tail.
+    pub fail_below: f64,
+    /// Suspect checks fail the run.
+    pub fail_on_suspect: bool,
+    /// Fresh-seed replications of a suspect check.
+    pub replicate: u32,
+    /// Family-wise level `--alpha` (in (0, 1)) and its correction.
+    pub alpha: Option<f64>,
+    /// The correction used with `alpha`.
+    pub correction: Correction,
+    /// Worker threads (`None`: all cores; 0 is refused).
+    pub jobs: Option<usize>,
+}
+
+impl Default for Overrides {
+    fn default() -> Self {
+        let bands = Bands::default();
+        Overrides {
+            specs: Vec::new(),
+            checks: Vec::new(),
+            seed: None,
+            suspect_below: bands.suspect,
+            fail_below: bands.fail,
+            fail_on_suspect: false,
+            replicate: 0,
+            alpha: None,
+            correction: Correction::Holm,
+            jobs: None,
+        }
+    }
+}
+
+/// A self-test expectation of the profile's default set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Expect {
+    /// Known good: must pass every check.
+    Pass,
+    /// Known bad: must fail at least one check.
+    Fail,
+}
+
+/// One source of the run.
+#[derive(Debug, Clone)]
+pub struct PlannedSource {
+    /// The parsed spec.
+    pub spec: GeneratorSpec,
+    /// The seed it is built with (ignored by streams).
+    pub seed: u64,
+    /// For the profile's default set: what it must do.
+    pub expect: Option<Expect>,
+}
+
+/// Family-wise gating across every p-value of the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FamilyWise {
+    /// Holm or Šidák.
+    pub correction: Correction,
+    /// The family-wise level, in (0, 1).
+    pub alpha: f64,
+}
+
+/// How outcomes become verdicts and the exit status (applied by [`super::policy`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gate {
+    /// The p-value bands.
+    pub bands: Bands,
+    /// Suspect checks fail the run.
+    pub fail_on_suspect: bool,
+    /// Fresh-seed replications of a suspect check (0: none).
+    pub replicate: u32,
+    /// Family-wise gating, if asked for.
+    pub family: Option<FamilyWise>,
+}
+
+/// A validated run.
+pub struct RunPlan {
+    /// The profile's name (`scene-NAME` for a scene).
+    pub profile: String,
+    /// The run seed: the command line's, else the profile's, else [`DEFAULT_SEED`].
+    pub run_seed: u64,
+    /// The sources, in order.
+    pub sources: Vec<PlannedSource>,
+    /// The checks, in plan order, run on every source.
+    pub battery: Battery,
+    /// Verdict policy.
+    pub gate: Gate,
+    /// For `run --scene`: the scene's plan (its adequacy gates the run).
+    pub scene: Option<Plan>,
+    /// Worker threads (`None`: all cores).
+    pub jobs: Option<usize>,
+}
+
+impl RunPlan {
+    /// The plan of `profile` with the command line's overrides.
+    pub fn from_profile(profile: Profile, o: &Overrides) -> Result<Self> {
+        let checks = if o.checks.is_empty() {
+            profile.build_checks()?
+        } else {
+            o.checks
+                .iter()
+                .map(|c| {
+                    let (id, params) = CheckParams::parse(c)?;
+                    check::build(&id, &params)
+                })
+                .collect::<Result<Vec<_>>>()?
+        };
+        RunPlan::assemble(profile, checks, None, o)
+    }
+
+    /// The plan a path-tracing scene needs, on the scene's generator unless specs are given.
+    pub fn from_scene(plan: Plan, o: &Overrides) -> Result<Self> {
+        let profile = Profile {
+            name: format!("scene-{}", plan.scene.name),
+            description: format!("the checks scene `{}` needs", plan.scene.name),
+            seed: None,
+            generators: vec![plan.scene.generator.clone()],
+            expect: Default::default(),
+            checks: Vec::new(),
+        };
+        let checks = plan.build_checks()?;
+        RunPlan::assemble(profile, checks, Some(plan), o)
+    }
+
+    fn assemble(
+        profile: Profile,
+        checks: Vec<Box<dyn Check>>,
+        scene: Option<Plan>,
+        o: &Overrides,
+    ) -> Result<Self> {
+        let default_set = o.specs.is_empty();
+        let names: &[String] = if default_set {
+            &profile.generators
+        } else {
+            &o.specs
+        };
+        // The default set runs as a self-test when the profile says what each should do.
+        let expectations: Vec<Option<Expect>> = names
+            .iter()
+            .map(|n| {
+                Ok(if default_set {
+                    profile
+                        .expects_failure(n)?
+                        .map(|fail| if fail { Expect::Fail } else { Expect::Pass })
+                } else {
+                    None
+                })
+            })
+            .collect::<Result<_>>()?;
+        if names.is_empty() {
+            return Err(Error::invalid(
+                "run",
+                format!(
+                    "no generator named, and profile `{}` lists none",
+                    profile.name
+                ),
+            ));
+        }
+        let specs = names
+            .iter()
+            .map(|n| GeneratorSpec::parse(n))
+            .collect::<Result<Vec<_>>>()?;
+        if specs.iter().filter(|s| s.reads_stdin()).count() > 1 {
+            return Err(Error::invalid(
+                "run",
+                "stdin can be read only once: name it once",
+            ));
+        }
+        let cli_seed = o.seed.as_deref().map(parse_seed).transpose()?;
+        let default_seed = profile.seed.unwrap_or(DEFAULT_SEED);
+        let sources = specs
+            .into_iter()
+            .zip(expectations)
+            .map(|(spec, expect)| {
+                let seed = seed_for(&spec, cli_seed, default_seed)?;
+                Ok(PlannedSource { spec, seed, expect })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let family = match o.alpha {
+            Some(a) if !(a > 0.0 && a < 1.0) => {
+                return Err(Error::invalid(
+                    "--alpha",
+                    format!("must be in (0, 1), got {a}"),
+                ));
+            }
+            Some(alpha) => Some(FamilyWise {
+                correction: o.correction,
+                alpha,
+            }),
+            None => None,
+        };
+        if !(o.fail_below > 0.0 && o.fail_below <= o.suspect_below && o.suspect_below < 0.5) {
+            return Err(Error::invalid(
+                "--fail-below/--suspect-below",
+                format!(
+                    "need 0 < fail ≤ suspect < 0.5, got fail {} and suspect {}",
+                    o.fail_below, o.suspect_below
+                ),
+            ));
+        }
+        if o.jobs == Some(0) {
+            return Err(Error::invalid("run --jobs", "must be at least 1, got 0"));
+        }
+        Ok(RunPlan {
+            profile: profile.name,
+            run_seed: cli_seed.unwrap_or(default_seed),
+            sources,
+            battery: Battery { checks },
+            gate: Gate {
+                bands: Bands {
+                    suspect: o.suspect_below,
+                    fail: o.fail_below,
+                },
+                fail_on_suspect: o.fail_on_suspect,
+                replicate: o.replicate,
+                family,
+            },
+            scene,
+            jobs: o.jobs,
+        })
+    }
+
+    /// The report's default file stem: the profile, then every source (`smoke-minstd-randu`).
+    pub fn stem_parts(&self) -> Vec<String> {
+        std::iter::once(self.profile.clone())
+            .chain(self.sources.iter().map(|s| s.spec.canonical()))
+            .collect()
+    }
+}
+
+/// `--seed`: a number (`12345`, `2^32-1`, `0x…`) or `random` (drawn from the OS's hasher
+/// keys and the process id; recorded in the report as the run seed).
+pub fn parse_seed(text: &str) -> Result<u64> {
+    if text == "random" {
+        use std::hash::{BuildHasher, Hasher};
+        let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+        h.write_u64(std::process::id() as u64);
+        return Ok(h.finish());
+    }
+    let v = parse_number(text, "--seed")?;
+    u64::try_from(v).map_err(|_| Error::invalid("--seed", format!("`{text}` is beyond 2^64 - 1")))
+}
+
+/// The seed for `spec`: its own, the command line's, or the default — a default that is not
+/// a valid seed for this generator (e.g. 12345 ≥ m) is mapped into its valid seeds.
+pub fn seed_for(spec: &GeneratorSpec, cli: Option<u64>, default: u64) -> Result<u64> {
+    let s = spec.resolve_seed(cli, default)?;
+    if let Some(p) = spec.lcg_params()
+        && spec.spec_seed().is_none()
+        && cli.is_none()
+        && p.check_seed(s, "default").is_err()
+    {
+        return Ok(p.reduce_seed(s));
+    }
+    Ok(s)
+}

@@ -1,0 +1,147 @@
+//! Verdict policy: the one place where a run's outcomes become its verdicts and exit status.
+//!
+//! Below this module a check only classifies its own p-value into the [`Bands`] it was given
+//! (pass, suspect, fail; replications of a suspect follow the same bands). Here, and nowhere
+//! else, come the run-level rules, in this order:
+//! 1. **self-test expectations**: the profile's default set says which generators are
+//!    known-bad; each is marked with what it must do;
+//! 2. **family-wise gate** (`--alpha A`): every p-value of the run is adjusted (Holm or
+//!    Šidák) and a p-valued check fails exactly when its adjusted smaller tail is below A/2;
+//! 3. **summary and exit status**: 0 nothing failed, 1 a check failed (or was suspect with
+//!    `--fail-on suspect`), 2 the harness could not do its job (an error, or a check not run
+//!    for lack of data); in a self-test, 0 exactly when every generator did as expected;
+//! 4. **scene adequacy**: a requirement known from theory (period, equidistribution) that a
+//!    scene's plan cannot meet fails the run even when every check passed.
+//!
+//! The other commands' statuses come from here too: [`sampler_exit`], [`lattice_exit`],
+//! [`plan_exit`].
+//!
+//! [`Bands`]: crate::stats::Bands
+
+use super::plan::{Expect, FamilyWise, Gate, RunPlan};
+use crate::outcome::Verdict;
+use crate::report::{FamilyGate, Report, Summary};
+use crate::scene::Plan;
+
+/// Apply every run-level rule to a finished run, in the order of the module docs.
+pub fn finish(report: &mut Report, plan: &RunPlan) {
+    for (g, s) in report.generators.iter_mut().zip(&plan.sources) {
+        g.expected = s.expect.map(|e| {
+            match e {
+                Expect::Fail => "fail",
+                Expect::Pass => "pass",
+            }
+            .to_string()
+        });
+    }
+    if let Some(f) = plan.gate.family {
+        family_gate(report, f);
+    }
+    report.partial = false;
+    summarize(report);
+    if let Some(p) = &plan.scene {
+        report.plan = serde_json::to_value(p).ok();
+        if !p.adequate() && report.summary.exit_code == 0 {
+            report.summary.exit_code = 1;
+        }
+    }
+}
+
+/// The gate's bands and suspect rule, recorded in a new report (partial reports are
+/// summarized with them while the run goes on).
+pub fn record_gate(report: &mut Report, gate: &Gate) {
+    report.bands = gate.bands;
+    report.fail_on_suspect = gate.fail_on_suspect;
+}
+
+/// Adjust every p-value of the run for the family and judge each p-valued check on it.
+pub fn family_gate(report: &mut Report, f: FamilyWise) {
+    {
+        let ps: Vec<_> = report.checks().filter_map(|c| c.outcome.p_value).collect();
+        let mut adjusted = f.correction.adjust(&ps).into_iter();
+        for c in report.generators.iter_mut().flat_map(|g| &mut g.checks) {
+            if c.outcome.p_value.is_some() {
+                let adj = adjusted.next().expect("one adjusted p per p-value");
+                let fail = adj.ln_min_tail() < (f.alpha / 2.0).ln();
+                if matches!(
+                    c.outcome.verdict,
+                    Verdict::Pass | Verdict::Suspect | Verdict::Fail
+                ) {
+                    c.outcome.verdict = if fail { Verdict::Fail } else { Verdict::Pass };
+                }
+                c.adjusted_p = Some(adj);
+            }
+        }
+        report.family = Some(FamilyGate {
+            correction: f.correction,
+            alpha: f.alpha,
+            family_size: ps.len(),
+        });
+    }
+}
+
+/// Recount the summary and the exit status (also of partial reports). When every generator
+/// carries an expectation (the profile's default set, run as a self-test), the status is 0
+/// exactly when all did as expected, 1 otherwise (2 still wins for errors).
+pub fn summarize(report: &mut Report) {
+    for g in &mut report.generators {
+        if let Some(e) = &g.expected {
+            let failed = g.checks.iter().any(|c| c.outcome.verdict == Verdict::Fail);
+            g.as_expected = Some(failed == (e == "fail"));
+        }
+    }
+    let mut s = Summary::default();
+    for c in report.checks() {
+        s.checks += 1;
+        match c.outcome.verdict {
+            Verdict::Pass => s.pass += 1,
+            Verdict::Suspect => s.suspect += 1,
+            Verdict::Fail => s.fail += 1,
+            Verdict::Skipped { .. } => s.skipped += 1,
+            Verdict::NotRun { .. } => s.not_run += 1,
+            Verdict::Info => s.info += 1,
+            Verdict::Error { .. } => s.error += 1,
+        }
+    }
+    let self_test =
+        !report.generators.is_empty() && report.generators.iter().all(|g| g.as_expected.is_some());
+    s.exit_code = if self_test {
+        if s.error > 0 || s.not_run > 0 {
+            2
+        } else if report
+            .generators
+            .iter()
+            .all(|g| g.as_expected == Some(true))
+        {
+            0
+        } else {
+            1
+        }
+    } else if s.fail > 0 || (report.fail_on_suspect && s.suspect > 0) {
+        1
+    } else if s.error > 0 || s.not_run > 0 {
+        2
+    } else {
+        0
+    };
+    report.summary = s;
+}
+
+/// `sampler`: 1 when a test failed, 2 when one could not run, else 0 (a suspect passes).
+pub fn sampler_exit(v: &Verdict) -> u8 {
+    match v {
+        Verdict::Fail => 1,
+        Verdict::NotRun { .. } | Verdict::Error { .. } => 2,
+        _ => 0,
+    }
+}
+
+/// `lattice`: 1 when any LCG's spectral test failed, else 0.
+pub fn lattice_exit(verdicts: &[Verdict]) -> u8 {
+    u8::from(verdicts.contains(&Verdict::Fail))
+}
+
+/// `plan`: 1 when the scene's requirements cannot all be met, else 0.
+pub fn plan_exit(plan: &Plan) -> u8 {
+    u8::from(!plan.adequate())
+}

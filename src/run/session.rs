@@ -1,0 +1,121 @@
+//! [`Session`]: carries out one [`RunPlan`]. It opens every source first (a missing file, an
+//! empty stream or a bad seed stops the run before anything is written), then runs the
+//! plan's battery on each source in turn, telling a [`RunObserver`] of progress and of every
+//! partial report, and hands the outcomes to [`policy`](super::policy) for the verdicts.
+
+use super::plan::RunPlan;
+use super::policy;
+use crate::check::{BatteryOptions, NoProgress, Progress};
+use crate::generator::{Generator, Seed};
+use crate::outcome::{Outcome, Verdict};
+use crate::report::{CheckReport, GeneratorReport, Report};
+use crate::{Error, Result};
+
+/// What a run tells its caller while it goes on. Every method has a silent default.
+pub trait RunObserver: Sync {
+    /// Progress of long single checks (Brent's walk, big ranks).
+    fn checks(&self) -> &dyn Progress {
+        &NoProgress
+    }
+    /// The run starts `total` checks (sources × checks).
+    fn begin(&self, _total: u64) {}
+    /// A source starts.
+    fn source(&self, _spec: &str) {}
+    /// `done` checks of the run have finished.
+    fn finished(&self, _done: u64) {}
+    /// The report so far (`partial: true`), after every finished check.
+    fn partial(&self, _report: &Report) {}
+    /// The last check has finished.
+    fn end(&self) {}
+}
+
+/// An observer that hears nothing.
+pub struct Quiet;
+impl RunObserver for Quiet {}
+
+/// A plan with its sources open, ready to run.
+pub struct Session<'p> {
+    plan: &'p RunPlan,
+    opened: Vec<Box<dyn Generator>>,
+}
+
+impl<'p> Session<'p> {
+    /// Open every source of `plan` (this reads the first block of a stream).
+    pub fn open(plan: &'p RunPlan) -> Result<Self> {
+        let opened = plan
+            .sources
+            .iter()
+            .map(|s| s.spec.build(Seed::Exact(s.seed)))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Session { plan, opened })
+    }
+
+    /// Run every check on every source; the finished report, verdicts and exit status
+    /// applied. A source that fails mid-run is recorded as an error entry, not a lost run.
+    pub fn run(self, observer: &dyn RunObserver) -> Result<Report> {
+        let plan = self.plan;
+        let pool = match plan.jobs {
+            Some(j) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(j)
+                    .build()
+                    .map_err(|e| Error::Other(format!("run: thread pool: {e}")))?,
+            ),
+            None => None,
+        };
+        let mut report = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
+        policy::record_gate(&mut report, &plan.gate);
+        let opts = BatteryOptions {
+            bands: plan.gate.bands,
+            progress: observer.checks(),
+            replicate: plan.gate.replicate,
+            parallel: plan.jobs != Some(1),
+        };
+        let battery = &plan.battery;
+        observer.begin((plan.sources.len() * battery.checks.len()) as u64);
+        for (source, shared) in plan.sources.iter().zip(self.opened) {
+            let spec = &source.spec;
+            observer.source(&spec.canonical());
+            let done = report.generators.clone();
+            let base = done.iter().map(|g| g.checks.len() as u64).sum::<u64>();
+            let after = |g: &GeneratorReport| {
+                observer.finished(base + g.checks.len() as u64);
+                let mut partial = report.clone();
+                partial.generators = done.clone();
+                partial.generators.push(g.clone());
+                policy::summarize(&mut partial);
+                observer.partial(&partial);
+            };
+            let go = || battery.run(spec, source.seed, shared, &opts, after);
+            let result = match &pool {
+                Some(p) => p.install(go),
+                None => go(),
+            };
+            let g = result.unwrap_or_else(|e| GeneratorReport {
+                spec: spec.canonical(),
+                seed: spec.is_seedable().then_some(source.seed),
+                bits: 0,
+                range: [0, 0],
+                uniform_map: String::new(),
+                checks: vec![CheckReport {
+                    id: "generator".into(),
+                    params: Default::default(),
+                    seed: None,
+                    seed_kind: "none".into(),
+                    outcome: Outcome::new(Verdict::Error {
+                        message: e.to_string(),
+                    }),
+                    seconds: 0.0,
+                    replications: Vec::new(),
+                    adjusted_p: None,
+                }],
+                expected: None,
+                as_expected: None,
+            });
+            report.generators.push(g);
+        }
+        observer.end();
+        policy::finish(&mut report, plan);
+        Ok(report)
+    }
+}
