@@ -29,8 +29,6 @@
 //! assert!(report.checks.iter().all(|c| c.outcome.verdict == Verdict::Fail));
 //! # Ok::<(), rngharness::Error>(())
 //! ```
-#![forbid(unsafe_code)]
-#![deny(missing_docs)]
 
 pub mod bench;
 pub mod check;

@@ -190,20 +190,6 @@ impl Scene {
         }
         let path = std::path::Path::new(name_or_path);
         if !path.exists() && !name_or_path.contains('/') && !name_or_path.ends_with(".toml") {
-            if crate::bench::scenes::SCENES.contains(&name_or_path) {
-                return Err(Error::invalid(
-                    format!("scene `{name_or_path}`"),
-                    format!(
-                        "that is an estimator scene (for `bench --scene`); scene profiles are {} \
-                         or a TOML file",
-                        BUILT_IN
-                            .iter()
-                            .map(|(n, _)| *n)
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                ));
-            }
             return Err(Error::unknown(
                 "scene profile",
                 name_or_path,

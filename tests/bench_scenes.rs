@@ -6,7 +6,7 @@
 
 use std::process::Command;
 
-use rngharness::bench::{self, BenchConfig, BenchReport, NoBenchProgress, Scene, Strategy};
+use rngharness::bench::{self, BenchConfig, BenchReport, Estimator, NoBenchProgress, Strategy};
 use rngharness::generator::{GeneratorSpec, Seed};
 
 /// Allowed distance of the fitted slope from −1/2. With 64 seeds one RMSE has a relative
@@ -21,7 +21,7 @@ const BIAS_Z: f64 = 3.5;
 /// Generators that should show no defect on the furnace and the sky.
 const GOOD: &[&str] = &["mt19937", "pcg32", "minstd"];
 
-fn small(scene: Scene, gens: &[&str]) -> BenchConfig {
+fn small(scene: Estimator, gens: &[&str]) -> BenchConfig {
     BenchConfig {
         generators: gens.iter().map(|s| s.to_string()).collect(),
         seeds: 64,
@@ -39,12 +39,12 @@ fn run(cfg: &BenchConfig) -> BenchReport {
 #[test]
 fn closed_forms_match_quadrature() {
     // Furnace: the truncated Neumann series summed term by term.
-    let rho = bench::scenes::FURNACE_ALBEDO;
-    let sum: f64 = (0..=bench::scenes::FURNACE_DEPTH)
+    let rho = bench::estimators::FURNACE_ALBEDO;
+    let sum: f64 = (0..=bench::estimators::FURNACE_DEPTH)
         .map(|k| rho.powi(k as i32))
         .sum();
-    assert!((Scene::Furnace.exact(Strategy::Uniform) - sum).abs() < 1e-15);
-    assert!((Scene::Furnace.exact(Strategy::UniformRr) - 1.0 / (1.0 - rho)).abs() < 1e-15);
+    assert!((Estimator::Furnace.exact(Strategy::Uniform) - sum).abs() < 1e-15);
+    assert!((Estimator::Furnace.exact(Strategy::UniformRr) - 1.0 / (1.0 - rho)).abs() < 1e-15);
     // Sky: E = 2π ∫₀^{π/2} (1 + cos θ) cos θ sin θ dθ by the composite midpoint rule with
     // 100 000 intervals (error ~ h²/24 · max|f''| < 1e-9), against π + 2π/3.
     let m = 100_000;
@@ -59,8 +59,8 @@ fn closed_forms_match_quadrature() {
         * std::f64::consts::PI;
     let pi = std::f64::consts::PI;
     assert!((e - (pi + 2.0 * pi / 3.0)).abs() < 1e-8, "E = {e}");
-    let rho_s = bench::scenes::SKY_ALBEDO;
-    assert!((Scene::Sky.exact(Strategy::Cosine) - rho_s * e / pi).abs() < 1e-8);
+    let rho_s = bench::estimators::SKY_ALBEDO;
+    assert!((Estimator::Sky.exact(Strategy::Cosine) - rho_s * e / pi).abs() < 1e-8);
     // Lattice trap: a 48³ product midpoint rule. It is exact here: linear in u₁, and the
     // cosine term sums to 0 over the 48 equally spaced u₃ (roots of unity).
     let k = 48;
@@ -80,7 +80,7 @@ fn closed_forms_match_quadrature() {
     }
     q /= (k * k * k) as f64;
     assert!(
-        (q - Scene::LatticeTrap.exact(Strategy::Plain)).abs() < 1e-12,
+        (q - Estimator::LatticeTrap.exact(Strategy::Plain)).abs() < 1e-12,
         "{q}"
     );
 }
@@ -94,23 +94,23 @@ fn long_mt_runs_agree_with_the_exact_values() {
     // √(61ρ²/45) and √(ρ²/18), trap 1 (see the scene docs).
     let n: u64 = 1 << 18;
     let cases = [
-        (Scene::Furnace, Strategy::Uniform, 0.49255f64.sqrt()),
-        (Scene::Furnace, Strategy::UniformRr, 5f64.sqrt()),
-        (Scene::Furnace, Strategy::CosineRr, 2f64.sqrt()),
+        (Estimator::Furnace, Strategy::Uniform, 0.49255f64.sqrt()),
+        (Estimator::Furnace, Strategy::UniformRr, 5f64.sqrt()),
+        (Estimator::Furnace, Strategy::CosineRr, 2f64.sqrt()),
         (
-            Scene::Sky,
+            Estimator::Sky,
             Strategy::Uniform,
             (61.0f64 / 45.0).sqrt() * 0.75,
         ),
-        (Scene::Sky, Strategy::Cosine, 0.75 / 18f64.sqrt()),
-        (Scene::LatticeTrap, Strategy::Plain, 1.0),
+        (Estimator::Sky, Strategy::Cosine, 0.75 / 18f64.sqrt()),
+        (Estimator::LatticeTrap, Strategy::Plain, 1.0),
     ];
     for (scene, st, sd) in cases {
         let mut g = GeneratorSpec::parse("mt19937")
             .unwrap()
             .build(Seed::Exact(5489))
             .unwrap();
-        let e = bench::scenes::estimate(scene, st, g.as_mut(), n).unwrap();
+        let e = bench::estimators::estimate(scene, st, g.as_mut(), n).unwrap();
         let z = (e - scene.exact(st)) / (sd / (n as f64).sqrt());
         assert!(z.abs() < 4.0, "{scene:?} {st:?}: {e} (z = {z:.2})");
     }
@@ -120,8 +120,9 @@ fn long_mt_runs_agree_with_the_exact_values() {
         .unwrap()
         .build(Seed::Exact(1))
         .unwrap();
-    let e = bench::scenes::estimate(Scene::Furnace, Strategy::Cosine, g.as_mut(), 1000).unwrap();
-    assert!((e - Scene::Furnace.exact(Strategy::Cosine)).abs() < 1e-14);
+    let e = bench::estimators::estimate(Estimator::Furnace, Strategy::Cosine, g.as_mut(), 1000)
+        .unwrap();
+    assert!((e - Estimator::Furnace.exact(Strategy::Cosine)).abs() < 1e-14);
 }
 
 #[test]
@@ -143,7 +144,7 @@ fn randu_triples_lie_on_the_trap_planes() {
 
 #[test]
 fn furnace_and_sky_converge_at_the_monte_carlo_rate() {
-    for scene in [Scene::Furnace, Scene::Sky] {
+    for scene in [Estimator::Furnace, Estimator::Sky] {
         let r = run(&small(scene, GOOD));
         for c in &r.configs {
             let what = format!("{} {} {}", r.scene, c.generator, c.strategy);
@@ -151,7 +152,7 @@ fn furnace_and_sky_converge_at_the_monte_carlo_rate() {
                 // Only the furnace with cosine sampling at fixed depth has a constant weight.
                 assert_eq!(
                     (scene, c.strategy.as_str()),
-                    (Scene::Furnace, "cosine"),
+                    (Estimator::Furnace, "cosine"),
                     "{what}"
                 );
                 assert!(c.points.iter().all(|p| p.rmse < 1e-12), "{what}");
@@ -195,7 +196,7 @@ fn furnace_and_sky_converge_at_the_monte_carlo_rate() {
 
 #[test]
 fn the_lattice_trap_catches_randu_only() {
-    let r = run(&small(Scene::LatticeTrap, &["mt19937", "randu"]));
+    let r = run(&small(Estimator::LatticeTrap, &["mt19937", "randu"]));
     let mt = &r.configs[0];
     let randu = &r.configs[1];
     assert_eq!(randu.generator, "randu");
@@ -212,7 +213,7 @@ fn deterministic_given_the_seed() {
     let cfg = BenchConfig {
         seeds: 4,
         max_samples: 256,
-        ..small(Scene::Furnace, &["pcg32", "minstd"])
+        ..small(Estimator::Furnace, &["pcg32", "minstd"])
     };
     let strip = |r: &BenchReport| -> Vec<Vec<(f64, f64, f64, f64)>> {
         r.configs
@@ -349,13 +350,13 @@ fn bad_input_is_a_clear_error() {
 #[test]
 #[ignore]
 fn default_bench_on_every_scene() {
-    for scene in [Scene::Furnace, Scene::Sky, Scene::LatticeTrap] {
+    for scene in [Estimator::Furnace, Estimator::Sky, Estimator::LatticeTrap] {
         let r = run(&BenchConfig {
             max_samples: 1 << 16,
             ..BenchConfig::new(scene)
         });
         for c in &r.configs {
-            if c.zero_variance || (scene == Scene::LatticeTrap && c.generator == "randu") {
+            if c.zero_variance || (scene == Estimator::LatticeTrap && c.generator == "randu") {
                 continue;
             }
             assert!(

@@ -32,15 +32,15 @@
 //! [`derive_seed`](crate::check::derive_seed)(run seed, key), so every number except the
 //! timings depends only on the run seed, not on threads or on which other configurations ran.
 
+pub mod estimators;
 pub mod picture;
-pub mod scenes;
 
 use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use scenes::{Scene, Strategy};
+pub use estimators::{Estimator, Strategy};
 
 use crate::generator::{GeneratorSpec, Seed};
 use crate::{Error, Result};
@@ -60,7 +60,7 @@ pub const ZERO_VARIANCE_REL: f64 = 1e-12;
 #[derive(Debug, Clone)]
 pub struct BenchConfig {
     /// The scene.
-    pub scene: Scene,
+    pub scene: Estimator,
     /// Generator specs.
     pub generators: Vec<String>,
     /// Strategies (empty: all that apply to the scene).
@@ -78,7 +78,7 @@ pub struct BenchConfig {
 impl BenchConfig {
     /// The default bench of `scene`: the default generators, all its strategies, 32 seeds,
     /// 16 … 16384 samples, seed 1.
-    pub fn new(scene: Scene) -> Self {
+    pub fn new(scene: Estimator) -> Self {
         BenchConfig {
             scene,
             generators: DEFAULT_GENERATORS.iter().map(|s| s.to_string()).collect(),
@@ -217,7 +217,7 @@ pub struct ConfigResult {
 /// The bench's report; this struct is its JSON schema.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
-    /// Scene name.
+    /// Estimator name.
     pub scene: String,
     /// What the scene is and its exact value.
     pub scene_description: String,
@@ -309,7 +309,7 @@ pub fn run(cfg: &BenchConfig, progress: &dyn BenchProgress) -> Result<BenchRepor
         .map(|&(gi, si, _, n, seed)| {
             let mut g = specs[gi].build(Seed::Derived(seed))?;
             let start = Instant::now();
-            let e = scenes::estimate(scene, strategies[si], g.as_mut(), n)?;
+            let e = estimators::estimate(scene, strategies[si], g.as_mut(), n)?;
             let dt = start.elapsed().as_secs_f64();
             progress.advance(n);
             Ok((e, dt))

@@ -28,12 +28,12 @@ pub enum Command {
     /// samplers) and list what is skipped and why.
     Plan(PlanArgs),
     /// Run time against error on path-tracing estimators with known answers.
-    Bench(crate::cmd::bench::BenchArgs),
+    Bench(BenchArgs),
     /// Render the comparison pictures (MINSTD vs MT19937 per-pixel seeding at equal samples;
     /// uniform vs cosine sampling at equal time) as PNGs.
     Render(RenderArgs),
     /// Test a Monte Carlo warp (built-in or samples from a file) against its exact pdf.
-    Sampler(crate::cmd::sampler::SamplerArgs),
+    Sampler(SamplerArgs),
     /// The spectral test of LCGs and lattice plots of any generator (pairs, triples, S_t).
     Lattice(LatticeArgs),
     /// Evaluate a distribution (cdf, sf and their logs) as JSON, to compare with other tools.
@@ -383,4 +383,93 @@ impl From<ColumnsArg> for rngharness::sampler::file::Columns {
             ColumnsArg::Xy => Columns::Xy,
         }
     }
+}
+
+/// `bench`: run time against error on estimators with known answers.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The estimator scene, with a known answer: furnace, sky or lattice-trap (not a scene
+    /// profile of `plan` / `run --scene`).
+    #[arg(long)]
+    pub scene: String,
+    /// A generator spec (repeat for several). Default: mt19937, pcg32, minstd, randu.
+    #[arg(long = "gen", short = 'g')]
+    pub generators: Vec<String>,
+    /// A strategy (repeat for several): uniform, cosine, uniform-rr, cosine-rr, plain.
+    /// Default: all that apply to the scene.
+    #[arg(long = "strategy")]
+    pub strategies: Vec<String>,
+    /// Independent seeds per point.
+    #[arg(long, default_value_t = 32)]
+    pub seeds: usize,
+    /// Smallest number of paths per estimate.
+    #[arg(long, default_value_t = 16)]
+    pub min_samples: u64,
+    /// Largest number of paths per estimate (counts double from --min-samples).
+    #[arg(long, default_value_t = 16384)]
+    pub max_samples: u64,
+    /// Run seed.
+    #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+    /// Folder for the JSON, CSV and SVG files.
+    #[arg(long, default_value = "reports")]
+    pub out: PathBuf,
+    /// Write the JSON here instead of under --out; `-` writes it to stdout only.
+    #[arg(long)]
+    pub json: Option<String>,
+    /// Threads, progress and summary.
+    #[command(flatten)]
+    pub console: ConsoleArgs,
+}
+
+/// `sampler`: `rngharness sampler NAME [--gen SPEC] [--n N] [--seed S]`, or
+/// `rngharness sampler --file samples.csv --pdf NAME`.
+#[derive(Debug, Args)]
+pub struct SamplerArgs {
+    /// The built-in sampler (`cosine-hemisphere`, `ggx:alpha=0.1`, …; `--list` shows all).
+    pub name: Option<String>,
+    /// The generator driving the warp.
+    #[arg(long = "gen", default_value = "mt19937")]
+    pub generator: String,
+    /// Points to draw (decimal, 2^k, or 1e6-style).
+    #[arg(long, default_value = "1000000")]
+    pub n: String,
+    /// The generator's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Samples written by another program (CSV or whitespace-separated text; see --columns).
+    #[arg(long, requires = "pdf", conflicts_with = "name")]
+    pub file: Option<PathBuf>,
+    /// The built-in whose pdf and marginals the file's samples are tested against.
+    #[arg(long, requires = "file")]
+    pub pdf: Option<String>,
+    /// The file's columns: x,y,z; theta,phi (radians); x,y (disk); auto from a header or
+    /// the field count.
+    #[arg(long, value_enum, default_value_t = ColumnsArg::Auto)]
+    pub columns: ColumnsArg,
+    /// Output folder for the JSON and SVG files.
+    #[arg(long, default_value = "reports")]
+    pub out: PathBuf,
+    /// Write the JSON report here instead (`-`: stdout; SVGs still go to --out).
+    #[arg(long)]
+    pub json: Option<String>,
+    /// Do not write SVG figures.
+    #[arg(long)]
+    pub no_svg: bool,
+    /// Only the KS test of the marginals.
+    #[arg(long, conflicts_with = "chi2_only")]
+    pub ks_only: bool,
+    /// Only the chi-square on the domain.
+    #[arg(long)]
+    pub chi2_only: bool,
+    /// Instead of testing, write COUNT PIT words (u32 little-endian, the top 32 bits of each
+    /// marginal's F(x)) to stdout, for `rngharness run stdin:u32le`.
+    #[arg(long, value_name = "COUNT")]
+    pub emit_pit: Option<String>,
+    /// List the built-in samplers and controls.
+    #[arg(long)]
+    pub list: bool,
+    /// No console summary.
+    #[arg(long, short)]
+    pub quiet: bool,
 }

@@ -3,52 +3,15 @@
 
 use super::output::{self, Target};
 use super::progress::PathsBar;
-use clap::Args;
-use rngharness::bench::{self, BenchConfig, NoBenchProgress, Scene, Strategy};
+use crate::cmd::args::BenchArgs;
+use rngharness::bench::{self, BenchConfig, Estimator, NoBenchProgress, Strategy};
 use rngharness::report::Envelope;
 use rngharness::{Error, Result};
 use std::path::PathBuf;
 
-/// `bench`: run time against error on estimators with known answers.
-#[derive(Debug, Args)]
-pub struct BenchArgs {
-    /// The estimator scene, with a known answer: furnace, sky or lattice-trap (not a scene
-    /// profile of `plan` / `run --scene`).
-    #[arg(long)]
-    pub scene: String,
-    /// A generator spec (repeat for several). Default: mt19937, pcg32, minstd, randu.
-    #[arg(long = "gen", short = 'g')]
-    pub generators: Vec<String>,
-    /// A strategy (repeat for several): uniform, cosine, uniform-rr, cosine-rr, plain.
-    /// Default: all that apply to the scene.
-    #[arg(long = "strategy")]
-    pub strategies: Vec<String>,
-    /// Independent seeds per point.
-    #[arg(long, default_value_t = 32)]
-    pub seeds: usize,
-    /// Smallest number of paths per estimate.
-    #[arg(long, default_value_t = 16)]
-    pub min_samples: u64,
-    /// Largest number of paths per estimate (counts double from --min-samples).
-    #[arg(long, default_value_t = 16384)]
-    pub max_samples: u64,
-    /// Run seed.
-    #[arg(long, short = 's', default_value_t = 1)]
-    pub seed: u64,
-    /// Folder for the JSON, CSV and SVG files.
-    #[arg(long, default_value = "reports")]
-    pub out: PathBuf,
-    /// Write the JSON here instead of under --out; `-` writes it to stdout only.
-    #[arg(long)]
-    pub json: Option<String>,
-    /// Threads, progress and summary.
-    #[command(flatten)]
-    pub console: crate::cmd::args::ConsoleArgs,
-}
-
 /// Run the `bench` command; returns the exit status (0; errors exit 2 through the caller).
 pub fn command(args: &BenchArgs) -> Result<u8> {
-    let scene = Scene::parse(&args.scene)?;
+    let scene = Estimator::parse(&args.scene)?;
     let mut cfg = BenchConfig::new(scene);
     if !args.generators.is_empty() {
         cfg.generators = args.generators.clone();

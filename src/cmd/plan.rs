@@ -2,15 +2,40 @@
 
 use super::output;
 use crate::cmd::args::PlanArgs;
-use rngharness::Result;
 use rngharness::report::Envelope;
 use rngharness::run::policy;
 use rngharness::scene::{Plan, Scene};
+use rngharness::{Error, Result};
+
+/// A scene profile by name or path; an estimator's name (for `bench --scene`) is refused
+/// with a word on the difference.
+pub fn load_scene(name: &str) -> Result<Scene> {
+    Scene::load(name).map_err(|e| {
+        if rngharness::bench::estimators::ESTIMATORS.contains(&name)
+            && !std::path::Path::new(name).exists()
+        {
+            let profiles: Vec<&str> = rngharness::scene::BUILT_IN
+                .iter()
+                .map(|(n, _)| *n)
+                .collect();
+            Error::invalid(
+                format!("scene `{name}`"),
+                format!(
+                    "that is an estimator scene (for `bench --scene`); scene profiles are {} \
+                     or a TOML file",
+                    profiles.join(", ")
+                ),
+            )
+        } else {
+            e
+        }
+    })
+}
 
 /// `rngharness plan --scene NAME`: the text on stdout, or on stderr when the JSON goes to
 /// stdout; the exit status says whether the scene's requirements can be met.
 pub fn command(args: &PlanArgs) -> Result<u8> {
-    let scene = Scene::load(&args.scene)?;
+    let scene = load_scene(&args.scene)?;
     let plan = Plan::from_scene(&scene)?;
     let text = plan.to_text();
     let json = || Envelope::new("plan").wrap(&plan).to_json();

@@ -3,6 +3,7 @@
 //! and its SVG of p-values written at the end.
 
 use super::output::{self, Target};
+use super::plan::load_scene;
 use super::progress::Bar;
 use crate::cmd::args::{Correction, FailOn, RunArgs};
 use rngharness::Result;
@@ -10,7 +11,7 @@ use rngharness::check::Progress;
 use rngharness::profile::{self, Profile};
 use rngharness::report::{self, Envelope, Format, Report};
 use rngharness::run::{Overrides, RunObserver, RunPlan, Session};
-use rngharness::scene::{Plan, Scene};
+use rngharness::scene::Plan;
 use std::sync::Mutex;
 
 /// `rngharness run …`.
@@ -32,7 +33,7 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         jobs: args.console.jobs,
     };
     let plan = match (&args.scene, &args.profile_file, &args.profile) {
-        (Some(s), _, _) => RunPlan::from_scene(Plan::from_scene(&Scene::load(s)?)?, &overrides)?,
+        (Some(s), _, _) => RunPlan::from_scene(Plan::from_scene(&load_scene(s)?)?, &overrides)?,
         (None, Some(f), _) => RunPlan::from_profile(Profile::from_file(f)?, &overrides)?,
         (None, None, Some(p)) => RunPlan::from_profile(Profile::built_in(p)?, &overrides)?,
         (None, None, None) => {

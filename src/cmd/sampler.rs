@@ -3,8 +3,7 @@
 //! or not run).
 
 use super::output::{self, Target};
-use crate::cmd::args::ColumnsArg;
-use clap::Args;
+use crate::cmd::args::SamplerArgs;
 use rngharness::generator::spec::parse_number;
 use rngharness::generator::{GeneratorSpec, Seed};
 use rngharness::outcome::Verdict;
@@ -17,59 +16,6 @@ use rngharness::stats::Bands;
 use rngharness::{Error, Result};
 use serde::Serialize;
 use std::io::Write;
-use std::path::PathBuf;
-
-/// `sampler`: `rngharness sampler NAME [--gen SPEC] [--n N] [--seed S]`, or
-/// `rngharness sampler --file samples.csv --pdf NAME`.
-#[derive(Debug, Args)]
-pub struct SamplerArgs {
-    /// The built-in sampler (`cosine-hemisphere`, `ggx:alpha=0.1`, …; `--list` shows all).
-    pub name: Option<String>,
-    /// The generator driving the warp.
-    #[arg(long = "gen", default_value = "mt19937")]
-    pub generator: String,
-    /// Points to draw (decimal, 2^k, or 1e6-style).
-    #[arg(long, default_value = "1000000")]
-    pub n: String,
-    /// The generator's seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Samples written by another program (CSV or whitespace-separated text; see --columns).
-    #[arg(long, requires = "pdf", conflicts_with = "name")]
-    pub file: Option<PathBuf>,
-    /// The built-in whose pdf and marginals the file's samples are tested against.
-    #[arg(long, requires = "file")]
-    pub pdf: Option<String>,
-    /// The file's columns: x,y,z; theta,phi (radians); x,y (disk); auto from a header or
-    /// the field count.
-    #[arg(long, value_enum, default_value_t = ColumnsArg::Auto)]
-    pub columns: ColumnsArg,
-    /// Output folder for the JSON and SVG files.
-    #[arg(long, default_value = "reports")]
-    pub out: PathBuf,
-    /// Write the JSON report here instead (`-`: stdout; SVGs still go to --out).
-    #[arg(long)]
-    pub json: Option<String>,
-    /// Do not write SVG figures.
-    #[arg(long)]
-    pub no_svg: bool,
-    /// Only the KS test of the marginals.
-    #[arg(long, conflicts_with = "chi2_only")]
-    pub ks_only: bool,
-    /// Only the chi-square on the domain.
-    #[arg(long)]
-    pub chi2_only: bool,
-    /// Instead of testing, write COUNT PIT words (u32 little-endian, the top 32 bits of each
-    /// marginal's F(x)) to stdout, for `rngharness run stdin:u32le`.
-    #[arg(long, value_name = "COUNT")]
-    pub emit_pit: Option<String>,
-    /// List the built-in samplers and controls.
-    #[arg(long)]
-    pub list: bool,
-    /// No console summary.
-    #[arg(long, short)]
-    pub quiet: bool,
-}
 
 /// The body of a sampler run's JSON document (inside the envelope, kind `sampler`).
 #[derive(Debug, Serialize)]

@@ -1,6 +1,6 @@
 //! The console summary: a table for humans, written to stderr so stdout stays clean.
 
-use super::Report;
+use super::model::Report;
 use crate::check::Verdict;
 use std::fmt::Write;
 

@@ -1,6 +1,6 @@
 //! The per-check table as CSV (pure: report → text).
 
-use super::Report;
+use super::model::Report;
 use crate::check::Verdict;
 
 /// One row per check: generator, check, statistic, p-value (both tails in log10), verdict

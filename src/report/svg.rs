@@ -5,7 +5,7 @@
 //! the suspect and fail bands are drawn as lines at ±log10 of their thresholds, and points
 //! beyond ±16 are pinned to the edge. Colour is the verdict.
 
-use super::Report;
+use super::model::Report;
 use crate::check::Verdict;
 use plotters::prelude::*;
 

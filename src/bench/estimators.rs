@@ -71,7 +71,7 @@ pub const SKY_ALBEDO: f64 = 0.75;
 
 /// A built-in scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Scene {
+pub enum Estimator {
     /// A point inside a closed diffuse emitting sphere.
     Furnace,
     /// A diffuse plane under the sky L(θ) = 1 + cos θ.
@@ -96,29 +96,29 @@ pub enum Strategy {
 }
 
 /// The scene names, for errors and `--help`.
-pub const SCENES: &[&str] = &["furnace", "sky", "lattice-trap"];
+pub const ESTIMATORS: &[&str] = &["furnace", "sky", "lattice-trap"];
 
-impl Scene {
+impl Estimator {
     /// Parse a scene name.
     pub fn parse(name: &str) -> Result<Self> {
         match name.trim() {
-            "furnace" => Ok(Scene::Furnace),
-            "sky" => Ok(Scene::Sky),
-            "lattice-trap" => Ok(Scene::LatticeTrap),
+            "furnace" => Ok(Estimator::Furnace),
+            "sky" => Ok(Estimator::Sky),
+            "lattice-trap" => Ok(Estimator::LatticeTrap),
             other if crate::scene::BUILT_IN.iter().any(|(n, _)| *n == other) => {
                 Err(Error::invalid(
                     format!("bench --scene `{other}`"),
                     format!(
                         "that is a scene profile (for `plan` and `run --scene`); bench takes an \
                          estimator scene: {}",
-                        SCENES.join(", ")
+                        ESTIMATORS.join(", ")
                     ),
                 ))
             }
             other => Err(Error::unknown(
                 "estimator scene",
                 other,
-                SCENES.iter().copied(),
+                ESTIMATORS.iter().copied(),
             )),
         }
     }
@@ -126,23 +126,23 @@ impl Scene {
     /// The scene's name.
     pub fn name(self) -> &'static str {
         match self {
-            Scene::Furnace => "furnace",
-            Scene::Sky => "sky",
-            Scene::LatticeTrap => "lattice-trap",
+            Estimator::Furnace => "furnace",
+            Estimator::Sky => "sky",
+            Estimator::LatticeTrap => "lattice-trap",
         }
     }
 
     /// The strategies that apply to the scene.
     pub fn strategies(self) -> &'static [Strategy] {
         match self {
-            Scene::Furnace => &[
+            Estimator::Furnace => &[
                 Strategy::Uniform,
                 Strategy::Cosine,
                 Strategy::UniformRr,
                 Strategy::CosineRr,
             ],
-            Scene::Sky => &[Strategy::Uniform, Strategy::Cosine],
-            Scene::LatticeTrap => &[Strategy::Plain],
+            Estimator::Sky => &[Strategy::Uniform, Strategy::Cosine],
+            Estimator::LatticeTrap => &[Strategy::Plain],
         }
     }
 
@@ -150,31 +150,31 @@ impl Scene {
     /// the module docs; computed in f64, correct to rounding).
     pub fn exact(self, strategy: Strategy) -> f64 {
         match (self, strategy) {
-            (Scene::Furnace, Strategy::UniformRr | Strategy::CosineRr) => {
+            (Estimator::Furnace, Strategy::UniformRr | Strategy::CosineRr) => {
                 FURNACE_EMISSION / (1.0 - FURNACE_ALBEDO)
             }
-            (Scene::Furnace, _) => {
+            (Estimator::Furnace, _) => {
                 FURNACE_EMISSION * (1.0 - FURNACE_ALBEDO.powi(FURNACE_DEPTH as i32 + 1))
                     / (1.0 - FURNACE_ALBEDO)
             }
-            (Scene::Sky, _) => SKY_ALBEDO * (PI + 2.0 * PI / 3.0) / PI,
-            (Scene::LatticeTrap, _) => 1.0,
+            (Estimator::Sky, _) => SKY_ALBEDO * (PI + 2.0 * PI / 3.0) / PI,
+            (Estimator::LatticeTrap, _) => 1.0,
         }
     }
 
     /// A one-line description of the scene and its exact value, for reports.
     pub fn describe(self) -> String {
         match self {
-            Scene::Furnace => format!(
+            Estimator::Furnace => format!(
                 "point inside a closed diffuse sphere, albedo {FURNACE_ALBEDO}, emission \
                  {FURNACE_EMISSION}; fixed depth K = {FURNACE_DEPTH}: L = Le(1 - rho^(K+1))/(1 - rho); \
                  Russian roulette (survival rho): L = Le/(1 - rho)"
             ),
-            Scene::Sky => format!(
+            Estimator::Sky => format!(
                 "diffuse plane, albedo {SKY_ALBEDO}, under the sky L = 1 + cos(theta): \
                  E = pi + 2pi/3, L = rho E/pi = 5 rho/3"
             ),
-            Scene::LatticeTrap => {
+            Estimator::LatticeTrap => {
                 "integral over [0,1)^3 of 2u1 (1 + cos 2pi(9u1 - 6u2 + u3)) = 1, \
                  aligned with RANDU's dual vector (9, -6, 1)"
                     .into()
@@ -360,7 +360,12 @@ fn trap_path(u: &mut Uniforms) -> f64 {
 ///
 /// Errors: `n` = 0, a strategy that does not apply to the scene, or a finite stream that ran
 /// out of words.
-pub fn estimate(scene: Scene, strategy: Strategy, g: &mut dyn Generator, n: u64) -> Result<f64> {
+pub fn estimate(
+    scene: Estimator,
+    strategy: Strategy,
+    g: &mut dyn Generator,
+    n: u64,
+) -> Result<f64> {
     if n == 0 {
         return Err(Error::invalid(
             "bench: samples",
@@ -387,13 +392,13 @@ pub fn estimate(scene: Scene, strategy: Strategy, g: &mut dyn Generator, n: u64)
     let mut u = Uniforms::new(g);
     let mut sum = 0.0;
     match (scene, sampler) {
-        (Scene::Furnace, Some(s)) => {
+        (Estimator::Furnace, Some(s)) => {
             let rr = strategy.roulette();
             for _ in 0..n {
                 sum += furnace_path(&mut u, s.as_ref(), rr);
             }
         }
-        (Scene::Sky, Some(s)) => {
+        (Estimator::Sky, Some(s)) => {
             for _ in 0..n {
                 sum += sky_path(&mut u, s.as_ref());
             }
@@ -437,10 +442,10 @@ mod tests {
     fn exact_values() {
         // Closed forms of the module docs.
         assert_eq!(
-            Scene::Furnace.exact(Strategy::Cosine),
+            Estimator::Furnace.exact(Strategy::Cosine),
             2.0 * (1.0 - 1.0 / 512.0)
         );
-        assert_eq!(Scene::Furnace.exact(Strategy::CosineRr), 2.0);
-        assert!((Scene::Sky.exact(Strategy::Cosine) - 1.25).abs() < 1e-15);
+        assert_eq!(Estimator::Furnace.exact(Strategy::CosineRr), 2.0);
+        assert!((Estimator::Sky.exact(Strategy::Cosine) - 1.25).abs() < 1e-15);
     }
 }
