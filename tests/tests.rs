@@ -9,6 +9,7 @@ mod cli;
 mod common;
 mod generators;
 mod ks;
+mod layers;
 mod reference_values;
 mod samplers;
 mod scenes;

@@ -5,8 +5,8 @@
 //! a run that starts has nothing left to refuse, and an error names the field and the fix.
 
 use crate::check::{self, Battery, Check, CheckParams};
-use crate::generator::GeneratorSpec;
 use crate::generator::spec::parse_number;
+use crate::generator::{GeneratorSpec, Seed};
 use crate::profile::{DEFAULT_SEED, Profile};
 use crate::report::Correction;
 use crate::scene::Plan;
@@ -198,6 +198,12 @@ impl RunPlan {
             .zip(expectations)
             .map(|(spec, expect)| {
                 let seed = seed_for(&spec, cli_seed, default_seed)?;
+                if spec.is_seedable() {
+                    // A seed the generator refuses (≥ m, 0 for a multiplicative LCG, beyond 32
+                    // bits) is refused here, in its own words; building a seeded built-in is
+                    // cheap and reads nothing. Streams are opened by the session.
+                    spec.build(Seed::Exact(seed))?;
+                }
                 Ok(PlannedSource { spec, seed, expect })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -214,15 +220,16 @@ impl RunPlan {
             }),
             None => None,
         };
-        if !(o.fail_below > 0.0 && o.fail_below <= o.suspect_below && o.suspect_below < 0.5) {
-            return Err(Error::invalid(
+        // One rule for bands (`Bands::new`); the error names the flags that set them.
+        let bands = Bands::new(o.suspect_below, o.fail_below).map_err(|_| {
+            Error::invalid(
                 "--fail-below/--suspect-below",
                 format!(
                     "need 0 < fail ≤ suspect < 0.5, got fail {} and suspect {}",
                     o.fail_below, o.suspect_below
                 ),
-            ));
-        }
+            )
+        })?;
         if o.jobs == Some(0) {
             return Err(Error::invalid("run --jobs", "must be at least 1, got 0"));
         }
@@ -232,10 +239,7 @@ impl RunPlan {
             sources,
             battery: Battery { checks },
             gate: Gate {
-                bands: Bands {
-                    suspect: o.suspect_below,
-                    fail: o.fail_below,
-                },
+                bands,
                 fail_on_suspect: o.fail_on_suspect,
                 replicate: o.replicate,
                 family,
@@ -278,4 +282,106 @@ pub fn seed_for(spec: &GeneratorSpec, cli: Option<u64>, default: u64) -> Result<
         return Ok(p.reduce_seed(s));
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn smoke() -> Profile {
+        Profile::built_in("smoke").unwrap()
+    }
+
+    fn err(o: Overrides) -> String {
+        match RunPlan::from_profile(smoke(), &o) {
+            Ok(_) => panic!("plan accepted"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    fn named(specs: &[&str]) -> Overrides {
+        Overrides {
+            specs: specs.iter().map(|s| s.to_string()).collect(),
+            checks: vec!["period".into()],
+            ..Overrides::default()
+        }
+    }
+
+    #[test]
+    fn the_default_set_is_a_self_test() {
+        let plan = RunPlan::from_profile(smoke(), &Overrides::default()).unwrap();
+        let expect: Vec<_> = plan
+            .sources
+            .iter()
+            .map(|s| (s.spec.canonical(), s.expect))
+            .collect();
+        assert!(expect.contains(&("randu".into(), Some(Expect::Fail))));
+        assert!(expect.contains(&("mt19937".into(), Some(Expect::Pass))));
+        assert_eq!(plan.run_seed, DEFAULT_SEED);
+        assert!(!plan.battery.checks.is_empty());
+        // Named generators are gated as usual: no expectations.
+        let plan = RunPlan::from_profile(smoke(), &named(&["randu"])).unwrap();
+        assert_eq!(plan.sources[0].expect, None);
+        assert_eq!(plan.battery.checks.len(), 1);
+        assert_eq!(plan.stem_parts(), vec!["smoke", "randu"]);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let e = err(Overrides {
+            alpha: Some(1.5),
+            ..named(&["minstd"])
+        });
+        assert!(e.contains("--alpha") && e.contains("(0, 1)"), "{e}");
+        let e = err(Overrides {
+            fail_below: 0.01,
+            suspect_below: 0.001,
+            ..named(&["minstd"])
+        });
+        assert!(e.contains("--fail-below/--suspect-below"), "{e}");
+        let e = err(named(&["stdin", "stdin:u64le"]));
+        assert!(e.contains("stdin can be read only once"), "{e}");
+        let e = err(Overrides {
+            jobs: Some(0),
+            ..named(&["minstd"])
+        });
+        assert!(e.contains("--jobs"), "{e}");
+        let e = err(Overrides {
+            seed: Some("2^64".into()),
+            ..named(&["pcg32"])
+        });
+        assert!(e.contains("--seed"), "{e}");
+        let e = err(Overrides {
+            checks: vec!["no-such-check".into()],
+            ..named(&["minstd"])
+        });
+        assert!(e.contains("no-such-check"), "{e}");
+    }
+
+    #[test]
+    fn a_default_seed_outside_an_lcg_is_reduced_but_a_given_one_is_not() {
+        // 12345 ≥ m = 1000: the default is mapped into the valid seeds …
+        let plan = RunPlan::from_profile(smoke(), &named(&["lcg:m=1000,a=21,c=1"])).unwrap();
+        assert!(plan.sources[0].seed < 1000);
+        // … a seed the user gave is checked, not changed.
+        let e = err(Overrides {
+            seed: Some("12345".into()),
+            ..named(&["lcg:m=1000,a=21,c=1"])
+        });
+        assert!(e.contains("seed: must be below the modulus 1000"), "{e}");
+        let e = err(Overrides {
+            seed: Some("2^40".into()),
+            ..named(&["mt19937"])
+        });
+        assert!(e.contains("mt19937: seed: must fit in 32 bits"), "{e}");
+    }
+
+    #[test]
+    fn seeds_parse() {
+        assert_eq!(parse_seed("2^32+1").unwrap(), (1u64 << 32) + 1);
+        assert_eq!(parse_seed("0x10").unwrap(), 16);
+        assert!(parse_seed("-1").is_err());
+        // `random` draws a fresh seed each time (two equal draws: probability 2^-64).
+        assert_ne!(parse_seed("random").unwrap(), parse_seed("random").unwrap());
+    }
 }

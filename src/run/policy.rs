@@ -145,3 +145,152 @@ pub fn lattice_exit(verdicts: &[Verdict]) -> u8 {
 pub fn plan_exit(plan: &Plan) -> u8 {
     u8::from(!plan.adequate())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::outcome::Outcome;
+    use crate::report::{CheckReport, Correction, GeneratorReport};
+    use crate::stats::{Bands, PValue};
+
+    fn check(verdict: Verdict, p: Option<f64>) -> CheckReport {
+        let mut outcome = Outcome::new(verdict);
+        outcome.p_value = p.map(PValue::from_p);
+        CheckReport {
+            id: "x".into(),
+            params: Default::default(),
+            seed: None,
+            seed_kind: "run".into(),
+            outcome,
+            seconds: 0.0,
+            replications: Vec::new(),
+            adjusted_p: None,
+        }
+    }
+
+    fn generator(checks: Vec<CheckReport>, expected: Option<&str>) -> GeneratorReport {
+        GeneratorReport {
+            spec: "g".into(),
+            seed: None,
+            bits: 32,
+            range: [0, u32::MAX as u64],
+            uniform_map: String::new(),
+            checks,
+            expected: expected.map(String::from),
+            as_expected: None,
+        }
+    }
+
+    fn report(gens: Vec<GeneratorReport>) -> Report {
+        let mut r = Report::new(None, None);
+        r.generators = gens;
+        r
+    }
+
+    fn exit(mut r: Report) -> u8 {
+        summarize(&mut r);
+        r.summary.exit_code
+    }
+
+    #[test]
+    fn exit_status() {
+        let pass = || check(Verdict::Pass, Some(0.5));
+        let fail = || check(Verdict::Fail, Some(1e-12));
+        let suspect = || check(Verdict::Suspect, Some(1e-4));
+        let not_run = || {
+            check(
+                Verdict::NotRun {
+                    reason: "short".into(),
+                },
+                None,
+            )
+        };
+        assert_eq!(exit(report(vec![generator(vec![pass()], None)])), 0);
+        assert_eq!(exit(report(vec![generator(vec![pass(), fail()], None)])), 1);
+        assert_eq!(exit(report(vec![generator(vec![suspect()], None)])), 0);
+        let mut r = report(vec![generator(vec![suspect()], None)]);
+        r.fail_on_suspect = true;
+        assert_eq!(exit(r), 1);
+        assert_eq!(
+            exit(report(vec![generator(vec![pass(), not_run()], None)])),
+            2
+        );
+        // A failure outranks missing data: the run found a defect.
+        assert_eq!(
+            exit(report(vec![generator(vec![fail(), not_run()], None)])),
+            1
+        );
+    }
+
+    #[test]
+    fn self_test_expectations() {
+        let good = || generator(vec![check(Verdict::Pass, Some(0.5))], Some("pass"));
+        let bad = || generator(vec![check(Verdict::Fail, Some(1e-20))], Some("fail"));
+        assert_eq!(exit(report(vec![good(), bad()])), 0);
+        // A known-bad generator that passes is the harness's failure …
+        let missed = generator(vec![check(Verdict::Pass, Some(0.5))], Some("fail"));
+        assert_eq!(exit(report(vec![good(), missed])), 1);
+        // … and so is a good one that fails.
+        let false_alarm = generator(vec![check(Verdict::Fail, Some(1e-20))], Some("pass"));
+        assert_eq!(exit(report(vec![false_alarm, bad()])), 1);
+    }
+
+    #[test]
+    fn family_gate_holm_and_sidak() {
+        // Three p-values; Holm multiplies the smallest by 3, the next by 2 (monotone), so
+        // with alpha = 0.01 (smaller tail against 0.005) only the first fails.
+        let ps = [1e-4, 0.2, 0.6];
+        for correction in [Correction::Holm, Correction::Sidak] {
+            let checks = ps.iter().map(|&p| check(Verdict::Pass, Some(p))).collect();
+            let mut r = report(vec![generator(checks, None)]);
+            family_gate(
+                &mut r,
+                FamilyWise {
+                    correction,
+                    alpha: 0.01,
+                },
+            );
+            let verdicts: Vec<_> = r.checks().map(|c| c.outcome.verdict.clone()).collect();
+            assert_eq!(verdicts, [Verdict::Fail, Verdict::Pass, Verdict::Pass]);
+            let adj = r.checks().next().unwrap().adjusted_p.unwrap().p();
+            let want = match correction {
+                Correction::Holm => 3e-4,
+                Correction::Sidak => 1.0 - (1.0 - 1e-4f64).powi(3),
+            };
+            assert!(
+                (adj - want).abs() < 1e-12 * want,
+                "{correction:?}: {adj} vs {want}"
+            );
+            assert_eq!(r.family.as_ref().unwrap().family_size, 3);
+        }
+        // The gate judges on the adjusted p alone: a check the bands called suspect at
+        // p = 0.2 (say, with --suspect-below 0.3) passes at alpha = 0.01.
+        let mut r = report(vec![generator(
+            vec![check(Verdict::Suspect, Some(0.2))],
+            None,
+        )]);
+        family_gate(
+            &mut r,
+            FamilyWise {
+                correction: Correction::Holm,
+                alpha: 0.01,
+            },
+        );
+        assert_eq!(r.checks().next().unwrap().outcome.verdict, Verdict::Pass);
+    }
+
+    #[test]
+    fn other_commands() {
+        assert_eq!(sampler_exit(&Verdict::Suspect), 0);
+        assert_eq!(sampler_exit(&Verdict::Fail), 1);
+        assert_eq!(
+            sampler_exit(&Verdict::NotRun {
+                reason: String::new()
+            }),
+            2
+        );
+        assert_eq!(lattice_exit(&[Verdict::Pass, Verdict::Fail]), 1);
+        assert_eq!(lattice_exit(&[Verdict::Pass]), 0);
+        let _ = Bands::default();
+    }
+}
