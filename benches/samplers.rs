@@ -5,7 +5,7 @@
 //!
 //! Run: `cargo bench --bench samplers`. Each figure is the best of 3 runs.
 
-use rngharness::check::stream_uniforms;
+use rngharness::generator::draw::stream_uniforms;
 use rngharness::generator::{Generator, GeneratorSpec, Seed};
 use rngharness::sampler::run::{SamplerOptions, run_sampler, stream_points};
 use rngharness::sampler::{self, PitGenerator, Point};

@@ -40,6 +40,7 @@ pub mod dist;
 pub mod error;
 pub mod generator;
 pub mod lattice;
+pub mod outcome;
 pub mod profile;
 pub mod report;
 pub mod sampler;

@@ -19,8 +19,10 @@ use rngharness::check::linear::{
     self, gf2_rank, linear_complexity, linear_complexity_ln_pmf, linear_complexity_pvalue,
     rank_ln_deficiency_tail, rank_ln_probability,
 };
-use rngharness::check::{self, CheckInput, CheckParams, NoProgress, Outcome, Verdict, derive_seed};
+use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
+use rngharness::generator::draw::derive_seed;
 use rngharness::generator::{Generator, GeneratorSpec, Seed, UniformMap};
+use rngharness::outcome::{Outcome, Verdict};
 use rngharness::stats::Bands;
 use rngharness::stats::discrete::poisson_pvalue;
 use std::time::Instant;

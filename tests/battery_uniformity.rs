@@ -17,8 +17,9 @@
 //! the SmallCrush-sized comparison with TestU01, the standard-size passes, 1000-run
 //! calibration, and the speed table.
 
-use rngharness::check::{self, CheckInput, CheckParams, NoProgress, Outcome, Verdict};
+use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
 use rngharness::generator::{Generator, GeneratorSpec, Seed, UniformMap};
+use rngharness::outcome::{Outcome, Verdict};
 use rngharness::stats::{Bands, PValue, discrete, ks};
 
 /// Smallest tail a "pass" assertion accepts (false alarm 2e-6 per assertion).

@@ -12,8 +12,10 @@
 //! Heavy acceptance runs are `#[ignore]`d:
 //! `cargo test --release --test tests -- --ignored samplers::` (about 10 s).
 
-use rngharness::check::{self, CheckInput, CheckParams, NoProgress, Verdict};
+use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
+use rngharness::generator::draw::derive_seed;
 use rngharness::generator::{Generator, GeneratorSpec, Seed};
+use rngharness::outcome::{Outcome, Verdict};
 use rngharness::sampler::file::{self, Columns};
 use rngharness::sampler::run::{SamplerOptions, SamplerRun, run_sampler};
 use rngharness::sampler::{self, Domain, PitGenerator, SAMPLERS, WarpTest, chi2, ks};
@@ -768,7 +770,7 @@ fn pit_stream_feeds_the_battery_and_shows_warp_correlations() {
     assert_eq!(o.samples, 2 * (1 << 17));
 }
 
-fn check_outcome(text: &str, seed: u64) -> check::Outcome {
+fn check_outcome(text: &str, seed: u64) -> Outcome {
     let (id, params) = CheckParams::parse(text).unwrap();
     let c = check::build(&id, &params).unwrap();
     let spec = GeneratorSpec::parse("mt19937").unwrap();
@@ -879,7 +881,7 @@ fn p_values_are_uniform_under_the_null() {
     let mut ks_p = Vec::new();
     let mut chi_p = Vec::new();
     for i in 0..runs {
-        let mut g = mt(check::derive_seed(1, &format!("calibration-{i}")) & 0xffff_ffff);
+        let mut g = mt(derive_seed(1, &format!("calibration-{i}")) & 0xffff_ffff);
         let mut u = vec![0.0; 2 * n as usize];
         g.fill_uniforms(&mut u);
         let pts: Vec<[f64; 3]> = u.chunks(2).map(|c| s.sample(c)).collect();

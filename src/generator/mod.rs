@@ -12,6 +12,7 @@
 
 pub mod adapt;
 pub mod cycle;
+pub mod draw;
 pub mod lcg;
 pub mod modern;
 pub mod mt;

@@ -1,7 +1,7 @@
 //! The console summary: a table for humans, written to stderr so stdout stays clean.
 
 use super::Report;
-use crate::check::Verdict;
+use crate::outcome::Verdict;
 use std::fmt::Write;
 
 fn fmt_p(c: &crate::report::CheckReport) -> String {

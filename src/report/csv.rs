@@ -1,7 +1,7 @@
 //! The per-check table as CSV (pure: report → text).
 
 use super::Report;
-use crate::check::Verdict;
+use crate::outcome::Verdict;
 
 /// One row per check: generator, check, statistic, p-value (both tails in log10), verdict
 /// and its reason, words consumed, seconds, seed.

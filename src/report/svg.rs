@@ -6,7 +6,7 @@
 //! beyond ±16 are pinned to the edge. Colour is the verdict.
 
 use super::Report;
-use crate::check::Verdict;
+use crate::outcome::Verdict;
 use plotters::prelude::*;
 
 /// Height of a p-value on the two-sided log scale.

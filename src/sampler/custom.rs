@@ -40,8 +40,8 @@
 
 use super::run::{Collector, SamplerRun, stream_points};
 use super::{Domain, Kind, MarginalInfo, Point, Sampler};
-use crate::check::Verdict;
 use crate::generator::{GeneratorSpec, Seed};
+use crate::outcome::Verdict;
 use crate::stats::Bands;
 use crate::{Error, Result};
 

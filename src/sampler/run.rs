@@ -6,8 +6,9 @@
 use super::chi2::{self, Chi2Result, Grid, Histogram};
 use super::ks::{self, KsResult};
 use super::{Kind, MarginalInfo, Point, Sampler};
-use crate::check::{Drawn, Verdict, stream_uniforms};
 use crate::generator::Generator;
+use crate::generator::draw::{Drawn, stream_uniforms};
+use crate::outcome::Verdict;
 use crate::stats::{Bands, PValue};
 use crate::{Error, Result};
 use serde::Serialize;
@@ -358,7 +359,7 @@ pub fn run_sampler(
     run.words = words;
     run.n = col.len();
     if let Some(o) = drawn.not_run_outcome() {
-        if let crate::check::Verdict::NotRun { reason } = o.verdict {
+        if let Verdict::NotRun { reason } = o.verdict {
             run.not_run = Some(reason);
         }
         run.seconds = start.elapsed().as_secs_f64();
