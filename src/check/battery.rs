@@ -7,9 +7,11 @@
 //! advises: it fails if any replication is outside the pass band again, and passes (with a
 //! note) if all replications pass.
 
-use super::{Check, CheckInput, NoProgress, Outcome, Progress, StreamNeed, Verdict, derive_seed};
+use super::api::{Check, CheckInput, NoProgress, Progress};
 use crate::Result;
+use crate::generator::draw::{StreamNeed, derive_seed};
 use crate::generator::{Generator, GeneratorSpec, Seed};
+use crate::outcome::{Outcome, Verdict};
 use crate::report::{CheckReport, GeneratorReport, Replication};
 use crate::stats::Bands;
 use rayon::prelude::*;

@@ -34,9 +34,12 @@
 //! Reference: Knuth, TAOCP vol. 2, §3.3.2 A (equidistribution) and §3.3.1 (chi-square);
 //! L'Ecuyer & Simard, TestU01 (2007), `sknuth`/`smultin` conventions for r and s.
 
+use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::params::CheckParams;
 use super::second_level::{self, Step};
-use super::{Check, CheckInfo, CheckInput, CheckParams, Drawn, Outcome, Statistic};
+use crate::generator::draw::Drawn;
 use crate::generator::{BATCH, Generator, UniformMap};
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -48,15 +51,8 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
                   (from the top) of each word",
     params: "n=N (values; default 2^20), d=D or s=S (bins, d = 2^s; default s=8), r=R (leading \
              bits dropped; default 0), N=REPS (replications; default 1)",
+    build: |p| boxed(FrequencyCheck::from_params(p)),
 }];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    match id {
-        "frequency" => Some(FrequencyCheck::from_params(params).map(|c| Box::new(c) as _)),
-        _ => None,
-    }
-}
 
 /// Minimum expected count per cell for the chi-square approximation (the usual rule).
 pub const MIN_EXPECTED: f64 = 5.0;
@@ -449,7 +445,7 @@ impl FrequencyCheck {
         let (min, max) = counts
             .iter()
             .fold((u32::MAX, 0), |(a, b), &c| (a.min(c), b.max(c)));
-        let o = Outcome::new(super::Verdict::Info)
+        let o = Outcome::new(Verdict::Info)
             .figure("chi2", x)
             .figure("df", df)
             .figure("expected_per_bin", e)

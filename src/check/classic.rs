@@ -41,12 +41,14 @@
 //! `sknuth_Gap`, `sknuth_SimpPoker`, `sknuth_CouponCollector`, `sknuth_MaxOft`,
 //! `sknuth_Permutation`.
 
+use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::chi_square::{
     KeyStream, Keys, MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short,
 };
+use super::params::CheckParams;
 use super::second_level::{self, Step};
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Verdict};
 use crate::generator::BATCH;
+use crate::outcome::{Outcome, Verdict};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -58,6 +60,7 @@ pub const CATALOG: &[CheckInfo] = &[
                       geometric null, chi-square",
         params: "n=N (gaps; default 2^16), s=S (interval 2^-s; default 4), k=K (which \
                  interval; default 0), r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Gap, p)),
     },
     CheckInfo {
         id: "poker",
@@ -65,12 +68,14 @@ pub const CATALOG: &[CheckInfo] = &[
                       0..d (Stirling-number null), chi-square",
         params: "n=N (hands; default 2^16), k=K (values per hand; default 5), d=D (default 8), \
                  r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Poker, p)),
     },
     CheckInfo {
         id: "coupon",
         description: "coupon collector: segment lengths until all d values are seen \
                       (Stirling-number null), chi-square",
         params: "n=N (segments; default 2^15), d=D (default 8), r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Coupon, p)),
     },
     CheckInfo {
         id: "max-of-t",
@@ -78,27 +83,16 @@ pub const CATALOG: &[CheckInfo] = &[
                       uniform under the null)",
         params: "n=N (groups; default 2^18), t=T (default 6), d=D (cells; default 1000), \
                  r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::MaxOfT, p)),
     },
     CheckInfo {
         id: "permutation",
         description: "permutation test: order patterns of t successive values over t! cells, \
                       chi-square",
         params: "n=N (groups; default 2^18), t=T (2..10; default 5), r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Permutation, p)),
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    let kind = match id {
-        "gap" => Kind::Gap,
-        "poker" => Kind::Poker,
-        "coupon" => Kind::Coupon,
-        "max-of-t" => Kind::MaxOfT,
-        "permutation" => Kind::Permutation,
-        _ => return None,
-    };
-    Some(ClassicCheck::from_params(kind, params).map(|c| Box::new(c) as _))
-}
 
 /// Which classical test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

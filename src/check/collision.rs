@@ -58,8 +58,11 @@
 //! number generators", *Math. Comput. Simul.* 55 (2001); the TestU01 user's guide (`smultin`,
 //! `smarsa`).
 
-use super::{Check, CheckInfo, CheckInput, CheckParams, Drawn, Outcome, Statistic, Verdict};
+use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::params::CheckParams;
+use crate::generator::draw::{Drawn, stream_words};
 use crate::generator::{BATCH, Generator, UniformMap};
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::PValue;
 use crate::stats::discrete::poisson_pvalue;
 use crate::{Error, Result};
@@ -73,6 +76,7 @@ pub const CATALOG: &[CheckInfo] = &[
                       exact occupancy law (small n) or Poisson (sparse); both tails",
         params: "n=N (points; default 2^20), d=2^s (cells per coordinate; default 2^16), \
                  t=T (dimension; default 2), r=R (leading bits dropped; default 0)",
+        build: |p| boxed(CollisionCheck::from_params(p)),
     },
     CheckInfo {
         id: "birthday-spacings",
@@ -80,19 +84,9 @@ pub const CATALOG: &[CheckInfo] = &[
                       d^t cells, Poisson with λ = n³/(4k); exposes LCG lattices (MINSTD, RANDU)",
         params: "n=N (points; default 2^21), d=2^s (default 2^30), t=T (default 2), \
                  r=R (leading bits dropped; default 0)",
+        build: |p| boxed(BirthdaySpacingsCheck::from_params(p)),
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    match id {
-        "collision" => Some(CollisionCheck::from_params(params).map(|c| Box::new(c) as _)),
-        "birthday-spacings" => {
-            Some(BirthdaySpacingsCheck::from_params(params).map(|c| Box::new(c) as _))
-        }
-        _ => None,
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // Taking bits from words.
@@ -322,7 +316,7 @@ fn draw_cells(
     let mut ys = vec![0u64; BATCH];
     let mut cur = 0u64;
     let mut pos = 0u32;
-    let drawn = super::stream_words(g, cp.words(), |batch| {
+    let drawn = stream_words(g, cp.words(), |batch| {
         picker.pick_into(batch, &mut ys);
         for &y in &ys[..batch.len()] {
             // pos > 0 only when t ≥ 2, so s ≤ 32 and the shift is in range.

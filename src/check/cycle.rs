@@ -16,12 +16,24 @@
 //! Walking MINSTD's full period (2^31 − 2 steps) takes a few seconds:
 //! `rngharness run minstd --check cycle:budget=2^33`.
 
+use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::params::CheckParams;
 use super::period::judge_period;
-use super::{Check, CheckInput, CheckParams, Outcome, Statistic, StreamNeed, Verdict};
 use crate::generator::CycleSearch;
 use crate::generator::cycle::find_stream_repeat;
+use crate::generator::draw::StreamNeed;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::{Error, Result, theory};
 use std::collections::BTreeMap;
+
+/// The checks of this module.
+pub const CATALOG: &[CheckInfo] = &[CheckInfo {
+    id: "cycle",
+    description: "empirical cycle detection: Brent's method on a small state, or a repeated \
+                  window in a stream; confirms the exact period where one is known",
+    params: "budget=N (steps or words; default 2^24), window=W (stream words; default 8)",
+    build: |p| boxed(CycleCheck::from_params(p)),
+}];
 
 /// Default step (or word) budget: 2^24.
 pub const DEFAULT_BUDGET: u64 = 1 << 24;

@@ -23,10 +23,12 @@
 //! Reference: Knuth, TAOCP vol. 2, §3.3.1 B; Marsaglia, Tsang & Wang (2003); Simard &
 //! L'Ecuyer (2011).
 
+use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::chi_square::{KeyStream, Keys, r_param, reps_param, short};
+use super::params::CheckParams;
 use super::second_level::{self, Step};
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, Verdict};
 use crate::generator::BATCH;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::{ecdf, ks};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -38,15 +40,8 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
                   p-value",
     params: "n=N (uniforms; default 2^20, at most 2^24), r=R (leading bits dropped; default \
              0), N=REPS",
+    build: |p| boxed(KsCheck::from_params(p)),
 }];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    match id {
-        "ks-uniform" => Some(KsCheck::from_params(params).map(|c| Box::new(c) as _)),
-        _ => None,
-    }
-}
 
 /// Largest sample (the keys are held in memory).
 pub const MAX_N: u64 = 1 << 24;

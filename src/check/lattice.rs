@@ -19,7 +19,10 @@
 //!
 //! **Not applicable** to generators without LCG structure (skipped with that reason).
 
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, StreamNeed, Verdict};
+use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::params::CheckParams;
+use crate::generator::draw::StreamNeed;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::theory::spectral;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -35,12 +38,8 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
     description: "spectral test of an LCG: exact shortest dual vectors ν_t, hyperplane spacing, \
                   Knuth's μ_t and S_t for t = 2..dims (skipped for non-LCGs)",
     params: "dims=T (2..24, default 8), stride=L (tuples of every L-th output, default 1)",
+    build: |p| boxed(LatticeCheck::from_params(p)),
 }];
-
-/// Build a check of this module by id.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    (id == "lattice").then(|| LatticeCheck::from_params(params).map(|c| Box::new(c) as _))
-}
 
 /// The spectral-test check.
 #[derive(Debug, Clone)]

@@ -60,9 +60,12 @@
 //! (1969); R. A. Rueppel, *Analysis and Design of Stream Ciphers* (1986); NIST SP 800-22
 //! rev. 1a §2.10 and §3.10; the TestU01 user's guide (`smarsa`, `scomp`).
 
+use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::collision::picker_or_skip;
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, Verdict};
+use super::params::CheckParams;
 use crate::generator::BATCH;
+use crate::generator::draw::stream_words;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::special::ln_one_minus_exp;
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
@@ -78,6 +81,7 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (matrices; default 2^14), l=L (size; default 32, up to 2^15), \
                  r=R (leading bits dropped; default 0), s=S (bits per word; default 32 or \
                  the usable width)",
+        build: |p| boxed(MatrixRankCheck::from_params(p)),
     },
     CheckInfo {
         id: "linear-complexity",
@@ -85,19 +89,9 @@ pub const CATALOG: &[CheckInfo] = &[
                       exact law around N/2; catches MT19937 (L = 19937) from N ≥ 39907",
         params: "bits=N (words, one bit each; default 2^16), bit=B (from the top of the \
                  declared width; default 0)",
+        build: |p| boxed(LinearComplexityCheck::from_params(p)),
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    match id {
-        "matrix-rank" => Some(MatrixRankCheck::from_params(params).map(|c| Box::new(c) as _)),
-        "linear-complexity" => {
-            Some(LinearComplexityCheck::from_params(params).map(|c| Box::new(c) as _))
-        }
-        _ => None,
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // Rank over GF(2).
@@ -393,7 +387,7 @@ impl Check for MatrixRankCheck {
         if self.l >= 1024 {
             progress.start("matrix rank", total);
         }
-        let drawn = super::stream_words(g, words, |batch| {
+        let drawn = stream_words(g, words, |batch| {
             picker.pick_into(batch, &mut vals);
             for &v in &vals[..batch.len()] {
                 if filler.done < total {
@@ -706,7 +700,7 @@ impl Check for LinearComplexityCheck {
         let mut seq = vec![0u64; n.div_ceil(64)];
         let mut vals = vec![0u64; BATCH];
         let mut i = 0usize;
-        let drawn = super::stream_words(g, self.bits, |batch| {
+        let drawn = stream_words(g, self.bits, |batch| {
             picker.pick_into(batch, &mut vals);
             for &v in &vals[..batch.len()] {
                 seq[i / 64] |= v << (i % 64);

@@ -20,10 +20,22 @@
 //!
 //! Reference: Knuth, TAOCP vol. 2, §3.2.1.2–3; Hull & Dobell (1962); Park & Miller (1988).
 
-use super::{Check, CheckInput, CheckParams, Outcome, Statistic, StreamNeed, Verdict};
+use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::params::CheckParams;
 use crate::Result;
+use crate::generator::draw::StreamNeed;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::theory;
 use std::collections::BTreeMap;
+
+/// The checks of this module.
+pub const CATALOG: &[CheckInfo] = &[CheckInfo {
+    id: "period",
+    description: "exact period of an LCG from its seed (φ(m), λ(m), order of a, Hull–Dobell), \
+                  against the run's sample budget (use at most √period samples)",
+    params: "samples=N (planned draws; default: the run's largest check)",
+    build: |p| boxed(PeriodCheck::from_params(p)),
+}];
 
 /// The exact period check.
 #[derive(Debug, Clone)]

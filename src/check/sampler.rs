@@ -18,8 +18,10 @@
 //! stream that runs out makes the check *not run*. Reference: the chapter's §4.2 (inverse
 //! transform and KS against H(x)); Mann & Wald (1942) for the cell count.
 
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Verdict};
+use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::params::CheckParams;
 use crate::Result;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::sampler::run::{SamplerOptions, run_sampler};
 use crate::sampler::{self, Sampler};
 use std::collections::BTreeMap;
@@ -31,12 +33,14 @@ pub const CATALOG: &[CheckInfo] = &[
         description: "KS of a Monte Carlo warp's marginals (through their exact CDFs) with the \
                       generator driving the warp; exact finite-n p-value",
         params: "sampler=NAME[:key=value;…] (default cosine-hemisphere), n=N points (default 2^20)",
+        build: |p| boxed(SamplerCheck::from_params("sampler-ks", p)),
     },
     CheckInfo {
         id: "sampler-chi2",
         description: "chi-square of a Monte Carlo warp's points on its domain (unit-Jacobian \
                       chart, pdf integrated per cell, zero-pdf samples fail)",
         params: "sampler=NAME[:key=value;…] (default cosine-hemisphere), n=N points (default 2^20)",
+        build: |p| boxed(SamplerCheck::from_params("sampler-chi2", p)),
     },
 ];
 
@@ -110,7 +114,7 @@ impl Check for SamplerCheck {
             let mut o = Outcome::new(Verdict::Info)
                 .with_p(k.p_value, &input.bands)
                 .figure("sqrt_n_d_max", worst.sqrt_n_d);
-            o.statistic = Some(super::Statistic {
+            o.statistic = Some(Statistic {
                 name: format!("D_n ({})", worst.name),
                 value: worst.d,
             });
@@ -129,7 +133,7 @@ impl Check for SamplerCheck {
                 o.verdict = Verdict::Fail;
             }
             if let Some(x) = c.statistic {
-                o.statistic = Some(super::Statistic {
+                o.statistic = Some(Statistic {
                     name: "chi2".into(),
                     value: x,
                 });
@@ -150,14 +154,4 @@ impl Check for SamplerCheck {
         o.samples = run.words;
         Ok(o)
     }
-}
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    let id: &'static str = match id {
-        "sampler-ks" => "sampler-ks",
-        "sampler-chi2" => "sampler-chi2",
-        _ => return None,
-    };
-    Some(SamplerCheck::from_params(id, params).map(|c| Box::new(c) as _))
 }

@@ -37,18 +37,9 @@
 //! Marsaglia & Marsaglia, "Evaluating the Anderson–Darling distribution", J. Statist.
 //! Software 9(2), 2004; Anderson & Darling (1954).
 
-use super::{Check, CheckInfo, CheckParams, Outcome, Statistic, Verdict};
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::{Bands, PValue, chi2, ecdf, ks, pvalue};
 use crate::{Error, Result};
-
-/// The checks of this module: none of its own. Every check of the uniformity families takes
-/// `N=` (replications) and uses [`run_replicated`].
-pub const CATALOG: &[CheckInfo] = &[];
-
-/// Build a check of this module by id; always `None` (see [`CATALOG`]).
-pub fn build(_id: &str, _params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    None
-}
 
 /// The most replications accepted (the p-values are kept in memory and sorted).
 pub const MAX_REPLICATIONS: u64 = 1 << 20;

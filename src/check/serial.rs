@@ -36,13 +36,15 @@
 //! numbers and other tests for randomness", Proc. Cambridge Philos. Soc. 49 (1953);
 //! L'Ecuyer & Simard, TestU01 (2007), `smarsa_SerialOver`.
 
+use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::chi_square::{
     KeyStream, Keys, MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue,
     r_param, reps_param, short,
 };
+use super::params::CheckParams;
 use super::second_level::{self, Step};
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, Verdict};
 use crate::generator::BATCH;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -54,6 +56,7 @@ pub const CATALOG: &[CheckInfo] = &[
                       over d^t cells",
         params: "n=N (tuples; default 2^20), d=D or s=S (values per coordinate; default 16), \
                  t=T (2..8; default 3), r=R (leading bits dropped; default 0), N=REPS",
+        build: |p| boxed(SerialCheck::from_params(p, false)),
     },
     CheckInfo {
         id: "serial-overlapping",
@@ -61,18 +64,9 @@ pub const CATALOG: &[CheckInfo] = &[
                       ψ²_(t−2) of n circular overlapping t-tuples (chi-square null)",
         params: "n=N (words; default 2^20), d=D or s=S (default 16), t=T (2..8; default 3), \
                  r=R (default 0), N=REPS",
+        build: |p| boxed(SerialCheck::from_params(p, true)),
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    let overlapping = match id {
-        "serial" => false,
-        "serial-overlapping" => true,
-        _ => return None,
-    };
-    Some(SerialCheck::from_params(params, overlapping).map(|c| Box::new(c) as _))
-}
 
 /// The serial test.
 #[derive(Debug, Clone)]
@@ -368,7 +362,7 @@ impl Check for SerialCheck {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check::{CheckInput, NoProgress};
+    use crate::check::api::{CheckInput, NoProgress};
     use crate::generator::{Generator, GeneratorSpec, UniformMap};
     use crate::stats::Bands;
 

@@ -1,0 +1,109 @@
+//! The check interface: the [`Check`] trait, what a check is given to run ([`CheckInput`],
+//! [`Progress`]) and the registry row that describes and builds it ([`CheckInfo`]).
+//!
+//! Every check module implements these; the registry ([`super::registry`]) and the battery
+//! ([`super::battery`]) use them. Kept apart from both so that a check module depends on the
+//! interface only, never on the list of all checks.
+
+use super::params::CheckParams;
+use crate::Result;
+use crate::generator::draw::StreamNeed;
+use crate::generator::{Generator, GeneratorSpec};
+use crate::outcome::Outcome;
+use crate::stats::Bands;
+use std::collections::BTreeMap;
+
+/// What a check is given to run.
+pub struct CheckInput<'a> {
+    /// The generator's spec.
+    pub spec: &'a GeneratorSpec,
+    /// The generator to draw from.
+    pub generator: &'a mut dyn Generator,
+    /// The seed the generator was built with (`None` for a finite stream).
+    pub seed: Option<u64>,
+    /// The most words any check of this run draws: the run's sample budget, for rules such
+    /// as "use at most √period samples".
+    pub run_samples: u64,
+    /// Verdict thresholds.
+    pub bands: Bands,
+    /// Progress reporting.
+    pub progress: &'a dyn Progress,
+}
+
+/// Progress of a long check (a bar on a terminal, nothing otherwise).
+pub trait Progress: Sync {
+    /// Start a phase of `total` units.
+    fn start(&self, message: &str, total: u64);
+    /// Set the units done.
+    fn set(&self, done: u64);
+    /// End the phase.
+    fn finish(&self);
+}
+
+/// Progress that shows nothing.
+pub struct NoProgress;
+impl Progress for NoProgress {
+    fn start(&self, _: &str, _: u64) {}
+    fn set(&self, _: u64) {}
+    fn finish(&self) {}
+}
+
+/// One test.
+pub trait Check: Send + Sync {
+    /// The check's id (its catalog name), e.g. `period`.
+    fn id(&self) -> &'static str;
+
+    /// The key its derived seed comes from: the id and the parameters, so two instances of
+    /// one check with different parameters in a profile draw unrelated streams.
+    fn seed_key(&self) -> String {
+        let params = self.params();
+        if params.is_empty() {
+            self.id().to_string()
+        } else {
+            format!(
+                "{}:{}",
+                self.id(),
+                serde_json::to_string(&params).unwrap_or_default()
+            )
+        }
+    }
+
+    /// Its parameters, as recorded in the report.
+    fn params(&self) -> BTreeMap<String, serde_json::Value>;
+
+    /// Where its words come from.
+    fn stream(&self) -> StreamNeed {
+        StreamNeed::Fresh
+    }
+
+    /// The most words it will draw (for the run's sample budget), if known.
+    fn words_needed(&self) -> u64 {
+        0
+    }
+
+    /// Run the check.
+    fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome>;
+}
+
+/// A check's constructor: from its parameters (every key must be used), or an error naming
+/// the bad parameter.
+pub type Build = fn(&CheckParams) -> Result<Box<dyn Check>>;
+
+/// One row of the check registry ([`super::registry`]): everything known about a check
+/// before it is built. Each check module lists its rows in its `CATALOG`.
+#[derive(Debug, Clone, Copy)]
+pub struct CheckInfo {
+    /// The id used in `--check` and profiles.
+    pub id: &'static str,
+    /// One line for `rngharness list`.
+    pub description: &'static str,
+    /// The parameters it accepts.
+    pub params: &'static str,
+    /// Builds the check from its parameters.
+    pub build: Build,
+}
+
+/// A built check as the registry hands it out (for [`CheckInfo::build`]).
+pub fn boxed<C: Check + 'static>(check: Result<C>) -> Result<Box<dyn Check>> {
+    check.map(|c| Box::new(c) as Box<dyn Check>)
+}
