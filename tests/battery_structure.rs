@@ -11,8 +11,9 @@
 //! Heavy tests are `#[ignore]`d; run them with
 //! `cargo test --release --test tests battery_structure -- --ignored --nocapture`.
 
+use rngharness::check::bits::Bits;
 use rngharness::check::collision::{
-    self, BitPicker, CollisionMethod, birthday_lambda, collision_distribution, collision_mean,
+    self, CollisionMethod, birthday_lambda, collision_distribution, collision_mean,
     collision_method, collision_pvalue, spacing_collisions,
 };
 use rngharness::check::linear::{
@@ -511,10 +512,10 @@ fn parameters_are_validated() {
         .unwrap()
         .build(Seed::Exact(1))
         .unwrap();
-    assert!(BitPicker::new(g.as_ref(), 0, 31, "t").is_ok());
-    assert!(BitPicker::new(g.as_ref(), 1, 31, "t").is_err());
+    assert!(Bits::field(g.as_ref(), 0, 31, "t").is_ok());
+    assert!(Bits::field(g.as_ref(), 1, 31, "t").is_err());
     // MINSTD's top 30 bits are ⌊u·2^30⌋ of u = x/m.
-    let p = BitPicker::new(g.as_ref(), 0, 30, "t").unwrap();
+    let p = Bits::field(g.as_ref(), 0, 30, "t").unwrap();
     let m = (1u64 << 31) - 1;
     for x in [1u64, 2, 3, m / 2, m - 1] {
         assert_eq!(p.pick(x), ((x as f64 / m as f64) * 2f64.powi(30)) as u64);

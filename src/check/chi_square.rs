@@ -1,4 +1,4 @@
-//! The chi-square equidistribution (frequency) test, and the bit selection shared by the
+//! The chi-square equidistribution (frequency) test, and the chi-square helpers shared by the
 //! uniformity checks.
 //!
 //! **Defect detected**: values that are not equally frequent — a biased generator, bits that
@@ -18,15 +18,16 @@
 //! the spacing of attainable values near 0 (the convention of [`crate::stats::discrete`]:
 //! the two tails add up to a little more than 1).
 //!
-//! **Bits** ([`Keys`]): TestU01's convention. Each word becomes a uniform u by the generator's
-//! [`UniformMap`]; r leading bits of u are dropped, u_r = frac(2^r·u), and a value in
-//! {0, …, d − 1} is ⌊u_r·d⌋ — for d = 2^s, bits (w − r − s) … (w − r − 1) of a w-bit word.
-//! Words of power-of-two generators (declared width w, u = x/2^w) are handled as integers,
-//! exactly; other moduli (MINSTD, m = 2^31 − 1) through u in double precision. Only the
-//! generator's declared w bits are used: a test that needs more than the w − r bits left
-//! (d > 2^(w−r)) is *skipped* as not applicable — MINSTD has 31 bits, and testing a 32nd
-//! would be a harness bug, not a finding. Low bits of power-of-two LCGs are poor (bit k has
-//! period 2^(k+1)): r close to w tests exactly those.
+//! **Bits** ([`Bits::fraction`], rules in [`super::bits`]): TestU01's convention. Each word
+//! becomes a uniform u by the generator's [`UniformMap`](crate::generator::UniformMap); r
+//! leading bits of u are dropped, u_r = frac(2^r·u), and a value in {0, …, d − 1} is ⌊u_r·d⌋ —
+//! for d = 2^s, bits (w − r − s) … (w − r − 1) of a w-bit word. Words of power-of-two
+//! generators (declared width w, u = x/2^w) are handled as integers, exactly; other moduli
+//! (MINSTD, m = 2^31 − 1) through u in double precision. Only the generator's declared w bits
+//! are used: a test that needs more than the w − r bits left (d > 2^(w−r)) is *skipped* as not
+//! applicable — MINSTD has 31 bits, and testing a 32nd would be a harness bug, not a finding.
+//! Low bits of power-of-two LCGs are poor (bit k has period 2^(k+1)): r close to w tests
+//! exactly those.
 //!
 //! **Validity**: n/d ≥ 5 (else an error naming the fix); d ≤ 2^24; the value map is exact for
 //! d a power of two, and for other d has a relative bias ≤ d/2^(w−r) per cell.
@@ -35,10 +36,11 @@
 //! L'Ecuyer & Simard, TestU01 (2007), `sknuth`/`smultin` conventions for r and s.
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::bits::{Bits, KeyStream};
 use super::params::CheckParams;
 use super::second_level::{self, Step};
+use crate::generator::BATCH;
 use crate::generator::draw::Drawn;
-use crate::generator::{BATCH, Generator, UniformMap};
 use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
@@ -59,194 +61,6 @@ pub const MIN_EXPECTED: f64 = 5.0;
 
 /// Largest number of cells a counting check allocates (u32 counts: 64 MiB).
 pub const MAX_CELLS: u64 = 1 << 24;
-
-/// How words become keys: u_r = frac(2^r·u) as a `bits`-bit fixed-point number
-/// (key = ⌊u_r·2^bits⌋), from which values and uniforms are taken.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Keys {
-    kind: KeyKind,
-    /// Bits of a key (w for power-of-two generators, 53 otherwise).
-    pub bits: u32,
-    /// The generator's declared width w.
-    pub width: u32,
-    /// Leading bits dropped.
-    pub r: u32,
-    /// 2^−min(bits, 53): the weight of a key's last kept bit.
-    unit: f64,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum KeyKind {
-    /// key = (x << r) mod 2^w: exact integer bits.
-    Shift { mask: u64 },
-    /// key = ⌊frac(2^r·map(x))·2^53⌋.
-    Float { map: UniformMap, scale: f64 },
-}
-
-impl Keys {
-    /// Keys for generator `g` dropping `r` leading bits, for a test that needs `values`
-    /// distinct values (d). `Err(reason)`: not applicable (too few bits left), for
-    /// [`Outcome::skipped`].
-    pub fn new(g: &dyn Generator, r: u64, values: u64) -> std::result::Result<Keys, String> {
-        let map = g.uniform_map();
-        let width = g.bits();
-        let pow2 = match map {
-            UniformMap::TopBits { bits } => Some(bits),
-            UniformMap::Modulus { m } if m.is_power_of_two() && m <= 1u128 << 64 => {
-                Some(m.trailing_zeros())
-            }
-            UniformMap::Modulus { .. } => None,
-        };
-        let width = pow2.unwrap_or(width).min(64);
-        if r >= width as u64 {
-            return Err(format!(
-                "r = {r} drops every bit of the generator's {width}-bit words"
-            ));
-        }
-        let r = r as u32;
-        let left = width - r;
-        if left < 64 && values > 1u64 << left {
-            return Err(format!(
-                "needs {values} distinct values but only {left} bits are left after dropping \
-                 r = {r} of the generator's {width} bits"
-            ));
-        }
-        Ok(match pow2 {
-            Some(w) => Keys {
-                kind: KeyKind::Shift {
-                    mask: if w >= 64 { u64::MAX } else { (1u64 << w) - 1 },
-                },
-                bits: w,
-                width: w,
-                r,
-                unit: (-(w.min(53) as f64)).exp2(),
-            },
-            None => {
-                if left > 53 {
-                    return Err(format!(
-                        "a {width}-bit non-power-of-two modulus with r = {r} leaves more bits \
-                         than a double holds"
-                    ));
-                }
-                Keys {
-                    kind: KeyKind::Float {
-                        map,
-                        scale: (r as f64).exp2(),
-                    },
-                    bits: 53,
-                    width,
-                    r,
-                    unit: (-53f64).exp2(),
-                }
-            }
-        })
-    }
-
-    /// Map a batch of words to keys.
-    pub fn map(&self, words: &[u64], out: &mut [u64]) {
-        match self.kind {
-            KeyKind::Shift { mask } => {
-                let r = self.r;
-                for (o, &x) in out.iter_mut().zip(words) {
-                    *o = (x << r) & mask;
-                }
-            }
-            KeyKind::Float { map, scale } => {
-                const TWO53: f64 = (1u64 << 53) as f64;
-                for (o, &x) in out.iter_mut().zip(words) {
-                    let v = map.map(x) * scale;
-                    *o = ((v - v.floor()) * TWO53) as u64;
-                }
-            }
-        }
-    }
-
-    /// The value ⌊u_r·d⌋ ∈ {0, …, d − 1} of a key.
-    #[inline(always)]
-    pub fn digit(&self, key: u64, d: u64) -> u64 {
-        ((key as u128 * d as u128) >> self.bits) as u64
-    }
-
-    /// The uniform u_r ∈ [0, 1) of a key (exact for keys of ≤ 53 bits; wider keys keep their
-    /// top 53).
-    #[inline(always)]
-    pub fn uniform(&self, key: u64) -> f64 {
-        if self.bits <= 53 {
-            key as f64 * self.unit
-        } else {
-            (key >> (self.bits - 53)) as f64 * self.unit
-        }
-    }
-
-    /// Which bits are used, for the report.
-    pub fn describe(&self, d: u64) -> String {
-        let what = match self.kind {
-            KeyKind::Shift { .. } => "integer bits",
-            KeyKind::Float { .. } => "bits of u = x/m",
-        };
-        if d.is_power_of_two() && d > 1 {
-            let s = d.trailing_zeros();
-            format!(
-                "{what} {}..{} (0 = least significant) of the {}-bit word",
-                self.width.saturating_sub(self.r + s),
-                self.width - self.r - 1,
-                self.width
-            )
-        } else {
-            format!(
-                "⌊frac(2^{}·u)·{d}⌋ from the {}-bit word ({what})",
-                self.r, self.width
-            )
-        }
-    }
-}
-
-/// Words of a generator delivered as keys, batch by batch, counting what was drawn.
-pub struct KeyStream<'a> {
-    g: &'a mut dyn Generator,
-    keys: Keys,
-    words: Vec<u64>,
-    out: Vec<u64>,
-    drawn: u64,
-}
-
-impl<'a> KeyStream<'a> {
-    /// A stream of keys from `g`.
-    pub fn new(g: &'a mut dyn Generator, keys: Keys) -> Self {
-        KeyStream {
-            g,
-            keys,
-            words: vec![0; BATCH],
-            out: vec![0; BATCH],
-            drawn: 0,
-        }
-    }
-
-    /// Up to `want` keys (at most [`BATCH`]); fewer only when a finite stream ended. A stream
-    /// error is returned as `Err`.
-    pub fn next(&mut self, want: u64) -> Result<&[u64]> {
-        let want = want.min(BATCH as u64) as usize;
-        let got = self.g.fill_words(&mut self.words[..want]);
-        self.drawn += got as u64;
-        if got < want
-            && let Some(e) = self.g.take_error()
-        {
-            return Err(e);
-        }
-        self.keys.map(&self.words[..got], &mut self.out[..got]);
-        Ok(&self.out[..got])
-    }
-
-    /// Words drawn so far.
-    pub fn drawn(&self) -> u64 {
-        self.drawn
-    }
-
-    /// The key map.
-    pub fn keys(&self) -> Keys {
-        self.keys
-    }
-}
 
 /// A finished replication of a chi-square check: statistic X² = `x` with `df` degrees of
 /// freedom, p-value `p`, `samples` words consumed (the second level sums the X² and the df).
@@ -417,7 +231,7 @@ impl FrequencyCheck {
         counts.iter_mut().for_each(|c| *c = 0);
         let keys = s.keys();
         let start = s.drawn();
-        let (d, bits) = (self.d, keys.bits);
+        let (d, bits) = (self.d, keys.key_bits);
         let mut left = self.n;
         while left > 0 {
             let want = left.min(BATCH as u64);
@@ -475,7 +289,7 @@ impl Check for FrequencyCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let keys = match Keys::new(&*input.generator, self.r, self.d) {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };

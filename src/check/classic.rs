@@ -1,7 +1,7 @@
 //! Knuth's classical empirical tests: gap, simple poker, coupon collector, maximum-of-t and
 //! permutation (TAOCP vol. 2, §3.3.2 C, D, E, F(t-max), G-like order patterns).
 //!
-//! All take their values from the words' bits r+1 … as [`super::chi_square::Keys`] describes
+//! All take their values from the words' bits r+1 … as [`super::bits::Bits`] describes
 //! (only the generator's declared width is used; a test needing more bits than are left is
 //! *skipped*), end in Pearson's chi-square over cells with **exact** probabilities, adjacent
 //! cells pooled to expected ≥ 5 ([`super::chi_square::pearson`]), and take the p-value from
@@ -42,9 +42,8 @@
 //! `sknuth_Permutation`.
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
-use super::chi_square::{
-    KeyStream, Keys, MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short,
-};
+use super::bits::{Bits, KeyStream};
+use super::chi_square::{MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short};
 use super::params::CheckParams;
 use super::second_level::{self, Step};
 use crate::generator::BATCH;
@@ -304,7 +303,7 @@ impl ClassicCheck {
             Kind::Gap => {
                 let keys = s.keys();
                 let sbits = self.d.trailing_zeros();
-                let shift = keys.bits - sbits;
+                let shift = keys.key_bits - sbits;
                 let target = self.k;
                 let last = counts.len() - 1;
                 let mut left = self.n;
@@ -345,7 +344,7 @@ impl ClassicCheck {
                 let mut seen = 0u64;
                 let small = d <= 64;
                 let shift = if d.is_power_of_two() {
-                    Some(keys.bits - d.trailing_zeros())
+                    Some(keys.key_bits - d.trailing_zeros())
                 } else {
                     None
                 };
@@ -428,7 +427,7 @@ impl ClassicCheck {
                     let batch = s.next(want)?;
                     let got = batch.len() as u64;
                     if small && d.is_power_of_two() {
-                        let shift = keys.bits - d.trailing_zeros();
+                        let shift = keys.key_bits - d.trailing_zeros();
                         for &key in batch {
                             seen |= 1u64 << (key >> shift);
                             len += 1;
@@ -702,7 +701,7 @@ impl Check for ClassicCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let keys = match Keys::new(&*input.generator, self.r, self.values_needed()) {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.values_needed()) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };

@@ -2,7 +2,7 @@
 //!
 //! Both build a point from t successive words: each word gives one coordinate
 //! y ∈ {0, …, d − 1}, d = 2^s, taken as the s bits that follow the first r bits of the word's
-//! *declared width* ([`BitPicker`]: ⌊u·2^(r+s)⌋ mod 2^s for the word's uniform u, which for a
+//! *declared width* ([`Bits::field`]: ⌊u·2^(r+s)⌋ mod 2^s for the word's uniform u, which for a
 //! w-bit word with the top-bits map is simply bits w−r−1 … w−r−s of the word — a 31-bit
 //! generator never contributes its non-existent bit 31). The cell number is
 //! c = y_0·d^(t−1) + … + y_(t−1) (TestU01's `gener_cell_serial`), so k = 2^(s·t) ≤ 2^64.
@@ -59,9 +59,10 @@
 //! `smarsa`).
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use crate::generator::draw::{Drawn, stream_words};
-use crate::generator::{BATCH, Generator, UniformMap};
+use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::PValue;
 use crate::stats::discrete::poisson_pvalue;
@@ -87,139 +88,6 @@ pub const CATALOG: &[CheckInfo] = &[
         build: |p| boxed(BirthdaySpacingsCheck::from_params(p)),
     },
 ];
-
-// ---------------------------------------------------------------------------------------------
-// Taking bits from words.
-
-/// Takes `s` bits from each word after dropping its `r` leading bits, within the generator's
-/// declared width: the value ⌊u·2^(r+s)⌋ mod 2^s of the word's uniform u (TestU01's (r, s)).
-///
-/// * Top-bits map (w-bit words, u = x/2^w) and a power-of-two LCG modulus m = 2^w: the bits
-///   themselves, `(x >> (w − r − s)) & (2^s − 1)` (for w > 53 this uses the word's bits, where
-///   the uniform would keep only 53).
-/// * Any other modulus m ≤ 2^53 (MINSTD): ⌊(x/m)·2^(r+s)⌋ mod 2^s with x/m the correctly
-///   rounded quotient, exactly the generator's uniform scaled by a power of two.
-/// * A modulus above 2^53 that is not a power of two: through the uniform map; r + s ≤ 53.
-#[derive(Debug, Clone, Copy)]
-pub struct BitPicker {
-    r: u32,
-    s: u32,
-    mask: u64,
-    how: Pick,
-}
-
-#[derive(Debug, Clone, Copy)]
-enum Pick {
-    Shift { shift: u32 },
-    Quotient { m: f64, scale: f64 },
-    Map { map: UniformMap, scale: f64 },
-}
-
-impl BitPicker {
-    /// A picker for `g`; errors when r + s exceeds the declared width (or 53 bits for a wide
-    /// modulus that is not a power of two) or s is 0 or above 64.
-    pub fn new(g: &dyn Generator, r: u32, s: u32, what: &str) -> Result<Self> {
-        if s == 0 || s > 64 {
-            return Err(Error::invalid(
-                format!("{what}: bits per word"),
-                format!("must be 1..=64, got {s}"),
-            ));
-        }
-        let map = g.uniform_map();
-        let (width, how) = match map {
-            UniformMap::TopBits { bits } => (bits, None),
-            UniformMap::Modulus { m } if m.is_power_of_two() => (m.trailing_zeros(), None),
-            UniformMap::Modulus { m } if m <= 1 << 53 => (
-                g.bits(),
-                Some(Pick::Quotient {
-                    m: m as f64,
-                    scale: 2f64.powi((r + s) as i32),
-                }),
-            ),
-            UniformMap::Modulus { .. } => (
-                53,
-                Some(Pick::Map {
-                    map,
-                    scale: 2f64.powi((r + s).min(64) as i32),
-                }),
-            ),
-        };
-        if r + s > width {
-            return Err(Error::invalid(
-                format!("{what}: r + bits"),
-                format!(
-                    "r = {r} plus {s} bits exceeds the {width} usable bits of `{}`",
-                    g.name()
-                ),
-            ));
-        }
-        let how = how.unwrap_or(Pick::Shift {
-            shift: width - r - s,
-        });
-        let mask = if s == 64 { u64::MAX } else { (1u64 << s) - 1 };
-        Ok(BitPicker { r, s, mask, how })
-    }
-
-    /// The s-bit value of one word.
-    #[inline]
-    pub fn pick(&self, x: u64) -> u64 {
-        match self.how {
-            Pick::Shift { shift } => (x >> shift) & self.mask,
-            Pick::Quotient { m, scale } => ((x as f64 / m) * scale) as u64 & self.mask,
-            Pick::Map { map, scale } => (map.map(x) * scale) as u64 & self.mask,
-        }
-    }
-
-    /// [`Self::pick`] over a batch (the kind of map is matched once per batch).
-    pub fn pick_into(&self, words: &[u64], out: &mut [u64]) {
-        let out = &mut out[..words.len()];
-        let mask = self.mask;
-        match self.how {
-            Pick::Shift { shift } => {
-                for (o, &x) in out.iter_mut().zip(words) {
-                    *o = (x >> shift) & mask;
-                }
-            }
-            Pick::Quotient { m, scale } => {
-                for (o, &x) in out.iter_mut().zip(words) {
-                    *o = ((x as f64 / m) * scale) as u64 & mask;
-                }
-            }
-            Pick::Map { map, scale } => {
-                for (o, &x) in out.iter_mut().zip(words) {
-                    *o = (map.map(x) * scale) as u64 & mask;
-                }
-            }
-        }
-    }
-
-    /// Bits dropped.
-    pub fn r(&self) -> u32 {
-        self.r
-    }
-
-    /// Bits taken.
-    pub fn s(&self) -> u32 {
-        self.s
-    }
-
-    /// One line for reports.
-    pub fn describe(&self) -> String {
-        match self.how {
-            Pick::Shift { shift } => format!(
-                "word bits {}..={} (counted from bit 0), after dropping {} leading bits",
-                shift,
-                shift + self.s - 1,
-                self.r
-            ),
-            Pick::Quotient { .. } | Pick::Map { .. } => format!(
-                "⌊u·2^{}⌋ mod 2^{} of the uniform u = x/m",
-                self.r + self.s,
-                self.s
-            ),
-        }
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // Parameters shared by both checks.
@@ -309,7 +177,7 @@ impl CellParams {
 fn draw_cells(
     g: &mut dyn Generator,
     cp: &CellParams,
-    picker: BitPicker,
+    picker: Bits,
     mut sink: impl FnMut(u64),
 ) -> Result<Drawn> {
     let (t, s) = (cp.t, cp.s);
@@ -330,18 +198,6 @@ fn draw_cells(
         }
     })?;
     Ok(drawn)
-}
-
-/// The picker for a check, or the *skipped* outcome of a check that asks for bits the
-/// generator does not have (e.g. a profile's `r = 20, d = 2^16` on 32-bit words).
-pub fn picker_or_skip(
-    g: &dyn Generator,
-    r: u32,
-    s: u32,
-    what: &str,
-) -> std::result::Result<BitPicker, Box<Outcome>> {
-    BitPicker::new(g, r, s, what)
-        .map_err(|e| Box::new(Outcome::skipped(format!("not applicable: {e}"))))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -581,7 +437,7 @@ impl Check for CollisionCheck {
         // A bitset when it is no bigger than the sort's two arrays (or 4 MiB).
         let bitset_words = if kbits >= 6 { 1u64 << (kbits - 6) } else { 1 };
         let use_bitset = kbits < 64 && bitset_words <= (2 * cp.n).max(1 << 19);
-        let picker = match picker_or_skip(input.generator, cp.r, cp.s, "collision") {
+        let picker = match field_or_skip(input.generator, cp.r, cp.s, "collision") {
             Ok(p) => p,
             Err(skipped) => return Ok(*skipped),
         };
@@ -616,7 +472,7 @@ impl Check for CollisionCheck {
             .figure("cells_log2", kbits)
             .figure("load", cp.n as f64 / k)
             .figure("method", method.label())
-            .figure("bits", picker.describe())
+            .figure("bits", picker.describe_field())
             .with_p(p, &input.bands);
         o.statistic = Some(Statistic {
             name: "collisions".into(),
@@ -707,7 +563,7 @@ impl Check for BirthdaySpacingsCheck {
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
         let cp = self.cells;
         let k = cp.cells();
-        let picker = match picker_or_skip(input.generator, cp.r, cp.s, "birthday-spacings") {
+        let picker = match field_or_skip(input.generator, cp.r, cp.s, "birthday-spacings") {
             Ok(p) => p,
             Err(skipped) => return Ok(*skipped),
         };
@@ -723,7 +579,7 @@ impl Check for BirthdaySpacingsCheck {
             .figure("equal_spacings", y)
             .figure("lambda", lambda)
             .figure("cells_log2", cp.cells_log2())
-            .figure("bits", picker.describe())
+            .figure("bits", picker.describe_field())
             .with_p(p, &input.bands);
         o.statistic = Some(Statistic {
             name: "Y".into(),

@@ -5,7 +5,7 @@
 //! whole cycle is drawn makes the empirical cdf hug the diagonal).
 //!
 //! **Statistic**: n uniforms u_r = frac(2^r·u) (the bits after the first r, see
-//! [`super::chi_square::Keys`]); D_n = sup |F_n(x) − x|, with D_n^+ and D_n^− in the figures
+//! [`super::bits::Bits`]); D_n = sup |F_n(x) − x|, with D_n^+ and D_n^− in the figures
 //! ([`crate::stats::ecdf::ks_statistics_sorted`]).
 //!
 //! **Null distribution**: the exact finite-n distribution of D_n, both tails:
@@ -24,7 +24,8 @@
 //! L'Ecuyer (2011).
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
-use super::chi_square::{KeyStream, Keys, r_param, reps_param, short};
+use super::bits::{Bits, KeyStream};
+use super::chi_square::{r_param, reps_param, short};
 use super::params::CheckParams;
 use super::second_level::{self, Step};
 use crate::generator::BATCH;
@@ -77,7 +78,7 @@ impl KsCheck {
         cells.fill(Cell::EMPTY);
         let start = s.drawn();
         let keys = s.keys();
-        let (n, bits) = (self.n as u128, keys.bits);
+        let (n, bits) = (self.n as u128, keys.key_bits);
         let mut left = self.n;
         while left > 0 {
             let want = left.min(BATCH as u64);
@@ -144,7 +145,7 @@ impl Cell {
 /// v₁ − C/n, from its largest and smallest value only. Exact (the same as sorting, up to the
 /// rounding of the uniforms; keys wider than 53 bits are rounded down to 53, which moves D by
 /// at most 2^−53).
-pub fn statistics(cells: &[Cell], keys: &super::chi_square::Keys, n: u64) -> ecdf::KsStatistics {
+pub fn statistics(cells: &[Cell], keys: &Bits, n: u64) -> ecdf::KsStatistics {
     let nf = n as f64;
     let (mut dp, mut dm) = (0.0f64, 0.0f64);
     let mut cum = 0u64;
@@ -180,7 +181,7 @@ impl Check for KsCheck {
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
         // At least 2^8 distinct values, or the discreteness dominates D at any useful n.
-        let keys = match Keys::new(&*input.generator, self.r, 1 << 8) {
+        let keys = match Bits::fraction(&*input.generator, self.r, 1 << 8) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };
@@ -207,19 +208,19 @@ mod tests {
         ] {
             let s = GeneratorSpec::parse(spec).unwrap();
             let mut g = s.build(Seed::Derived(3)).unwrap();
-            let keys = super::super::chi_square::Keys::new(g.as_ref(), 0, 2).unwrap();
+            let keys = super::super::bits::Bits::fraction(g.as_ref(), 0, 2).unwrap();
             let mut words = vec![0u64; n as usize];
             g.fill_words(&mut words);
             for clump in [false, true] {
                 let mut k = vec![0u64; n as usize];
-                keys.map(&words, &mut k);
+                keys.pick_into(&words, &mut k);
                 if clump {
                     // Squeeze the keys into the bottom tenth: D near 0.9, many per cell.
                     k.iter_mut().for_each(|x| *x /= 10);
                 }
                 let mut cells = vec![Cell::EMPTY; n as usize];
                 for &x in &k {
-                    let c = &mut cells[((x as u128 * n as u128) >> keys.bits) as usize];
+                    let c = &mut cells[((x as u128 * n as u128) >> keys.key_bits) as usize];
                     c.count += 1;
                     c.min = c.min.min(x);
                     c.max = c.max.max(x);

@@ -5,7 +5,7 @@
 //! neither is expected to see anything in a generator with a nonlinear output (PCG, SplitMix,
 //! xoshiro's `++` scrambler).
 //!
-//! Bits come from each word's *declared width* by [`super::collision::BitPicker`]: `r`
+//! Bits come from each word's *declared width* by [`super::bits::Bits::field`]: `r`
 //! leading bits dropped, the next `s` (or one bit, `bit`) taken — a 31-bit generator gives at
 //! most 31 bits per word. A check asking for bits beyond the width is *skipped* (not
 //! applicable), never run on bits that do not exist.
@@ -61,7 +61,7 @@
 //! rev. 1a §2.10 and §3.10; the TestU01 user's guide (`smarsa`, `scomp`).
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
-use super::collision::picker_or_skip;
+use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use crate::generator::BATCH;
 use crate::generator::draw::stream_words;
@@ -364,18 +364,12 @@ impl Check for MatrixRankCheck {
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
         let g = &mut *input.generator;
-        let usable = match g.uniform_map() {
-            crate::generator::UniformMap::Modulus { m } if m.is_power_of_two() => {
-                m.trailing_zeros()
-            }
-            crate::generator::UniformMap::Modulus { m } if m > 1 << 53 => 53,
-            _ => g.bits(),
-        };
+        let usable = Bits::field_width(g);
         let s = match self.s {
             Some(s) => s,
             None => 32.min(usable.saturating_sub(self.r)).max(1),
         };
-        let picker = match picker_or_skip(g, self.r, s, "matrix-rank") {
+        let picker = match field_or_skip(g, self.r, s, "matrix-rank") {
             Ok(p) => p,
             Err(skipped) => return Ok(*skipped),
         };
@@ -411,7 +405,7 @@ impl Check for MatrixRankCheck {
             .figure("matrices", self.n)
             .figure("size", l)
             .figure("bits_per_word", s)
-            .figure("bits", picker.describe())
+            .figure("bits", picker.describe_field())
             .figure("deficiency_counts", &counts)
             .figure("max_deficiency", max_def)
             .figure("min_rank", l - max_def);
@@ -692,7 +686,7 @@ impl Check for LinearComplexityCheck {
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
         let g = &mut *input.generator;
-        let picker = match picker_or_skip(g, self.bit, 1, "linear-complexity: bit") {
+        let picker = match field_or_skip(g, self.bit, 1, "linear-complexity: bit") {
             Ok(p) => p,
             Err(skipped) => return Ok(*skipped),
         };
@@ -717,7 +711,7 @@ impl Check for LinearComplexityCheck {
             .figure("linear_complexity", l)
             .figure("expected", mean)
             .figure("deviation", l as f64 - mean)
-            .figure("bits", picker.describe())
+            .figure("bits", picker.describe_field())
             .with_p(p, &input.bands);
         o.statistic = Some(Statistic {
             name: "linear_complexity".into(),

@@ -7,7 +7,7 @@
 //! the cells too evenly.
 //!
 //! **Values**: each word gives one value in {0, …, d − 1} from its bits r+1 … (see
-//! [`super::chi_square::Keys`]); a tuple is t successive values, its cell the base-d number
+//! [`super::bits::Bits`]); a tuple is t successive values, its cell the base-d number
 //! they spell.
 //!
 //! **`serial`** (non-overlapping): n tuples from n·t words; counts O_c over d^t cells;
@@ -37,9 +37,10 @@
 //! L'Ecuyer & Simard, TestU01 (2007), `smarsa_SerialOver`.
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::bits::{Bits, KeyStream};
 use super::chi_square::{
-    KeyStream, Keys, MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue,
-    r_param, reps_param, short,
+    MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue, r_param,
+    reps_param, short,
 };
 use super::params::CheckParams;
 use super::second_level::{self, Step};
@@ -178,7 +179,7 @@ impl SerialCheck {
         let cells = counts.len() as u64;
         let top = cells / d; // d^(t−1)
         let pow2 = d.is_power_of_two();
-        let shift = keys.bits - d.trailing_zeros();
+        let shift = keys.key_bits - d.trailing_zeros();
         let sbits = d.trailing_zeros();
         let mask = cells - 1;
         let digit = |k: u64| -> u64 { if pow2 { k >> shift } else { keys.digit(k, d) } };
@@ -348,7 +349,7 @@ impl Check for SerialCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let keys = match Keys::new(&*input.generator, self.r, self.d) {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };
