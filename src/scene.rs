@@ -25,6 +25,7 @@
 //! The chapter counts 2 numbers per bounce (one direction); real renderers draw more
 //! (ERRATA.md item 3), so the count is a field with pbrt-v4's as the default.
 
+use crate::check::api::{CheckInfo, SceneRole, SkipReason};
 use crate::check::{self, Check, CheckParams};
 use crate::generator::GeneratorSpec;
 use crate::{Error, Result};
@@ -417,53 +418,80 @@ impl Plan {
                 "dependence between the {t} successive numbers of a path's first dimensions"
             ),
         });
+        let catalog = check::catalog();
+        let sampler_checks: Vec<&CheckInfo> = catalog
+            .iter()
+            .filter(|c| matches!(c.scene, SceneRole::PerSampler { .. }))
+            .collect();
         let per_sampler = (paths * scene.max_bounces.max(1) as u128).clamp(1 << 12, 1 << 19);
         for name in &scene.samplers {
-            for id in ["sampler-ks", "sampler-chi2"] {
+            for c in &sampler_checks {
                 checks.push(PlannedCheck {
-                    check: format!("{id}:sampler={},n={per_sampler}", name.replace(',', ";")),
+                    check: format!(
+                        "{}:sampler={},n={per_sampler}",
+                        c.id,
+                        name.replace(',', ";")
+                    ),
                     why: format!("the scene's materials sample `{name}`"),
                 });
             }
         }
-        for id in [
-            "gap",
-            "poker",
-            "coupon",
-            "max-of-t",
-            "permutation",
-            "frequency",
-            "serial",
-        ] {
+        // Every check the planner neither planned nor skipped above, as its registry row says:
+        // the checks never planned for a scene by rank, then the per-sampler checks once for
+        // each sampler the scene does not use.
+        let accounted = |id: &str| {
+            checks.iter().any(|c| c.check.split(':').next() == Some(id))
+                || skipped.iter().any(|c| c.check == id)
+        };
+        let mut never = Vec::new();
+        for c in &catalog {
+            if let SceneRole::Skipped { rank, reason } = c.scene
+                && !accounted(c.id)
+            {
+                never.push((rank, reason, c.id));
+            }
+        }
+        never.sort_by_key(|&(rank, _, _)| rank);
+        for (_, reason, id) in never {
+            let reason = match reason {
+                SkipReason::Always(text) => text,
+                SkipReason::ByPeriod {
+                    lcg,
+                    documented,
+                    unknown,
+                } => match (period_log2, spec.lcg_params()) {
+                    (_, Some(_)) => lcg,
+                    (Some(_), None) => documented,
+                    (None, None) => unknown,
+                },
+            };
             skipped.push(SkippedCheck {
                 check: id.into(),
-                reason: "classical test not tied to a scene requirement (run `--profile standard` for it)".into(),
+                reason: reason.into(),
             });
         }
-        for id in ["matrix-rank", "linear-complexity"] {
-            skipped.push(SkippedCheck {
-                check: id.into(),
-                reason: "GF(2) structure of the bits does not bias floating-point estimators at this scale (in `--profile deep`)".into(),
-            });
+        // Per-sampler checks skipped together when they share a reason (in catalog order).
+        let mut groups: Vec<(&str, Vec<&str>)> = Vec::new();
+        for c in &sampler_checks {
+            if let SceneRole::PerSampler { unused } = c.scene {
+                match groups.iter_mut().find(|(r, _)| *r == unused) {
+                    Some((_, ids)) => ids.push(c.id),
+                    None => groups.push((unused, vec![c.id])),
+                }
+            }
         }
-        skipped.push(SkippedCheck {
-            check: "cycle".into(),
-            reason: match (period_log2, spec.lcg_params()) {
-                (_, Some(_)) => "the exact period is known from theory".into(),
-                (Some(_), None) => "the period is known by construction".into(),
-                (None, None) => "kept out of scene plans; run --check cycle for a black box".into(),
-            },
-        });
         for info in crate::sampler::SAMPLERS {
             if !scene
                 .samplers
                 .iter()
                 .any(|s| s.split(':').next() == Some(info.name))
             {
-                skipped.push(SkippedCheck {
-                    check: format!("sampler-ks, sampler-chi2 for {}", info.name),
-                    reason: "the scene's materials do not use this sampler".into(),
-                });
+                for (reason, ids) in &groups {
+                    skipped.push(SkippedCheck {
+                        check: format!("{} for {}", ids.join(", "), info.name),
+                        reason: (*reason).into(),
+                    });
+                }
             }
         }
         Ok(Plan {

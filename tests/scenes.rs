@@ -89,6 +89,51 @@ fn a_tiny_scene_is_fine_with_minstd() {
 }
 
 #[test]
+fn every_check_in_the_catalog_is_planned_or_skipped() {
+    // A plan accounts for every check: a check added to the catalog must be planned for a
+    // scene or listed as skipped with a reason — for every built-in scene, with generators
+    // whose period is known from theory, documented or unknown, with and without samplers.
+    use rngharness::check;
+    use rngharness::scene::{BUILT_IN, Plan, Scene};
+    for (name, _) in BUILT_IN {
+        let base = Scene::load(name).unwrap();
+        for generator in [
+            base.generator.as_str(),
+            "randu",
+            "mt19937",
+            "pcg32",
+            "stdin",
+        ] {
+            for samplers in [base.samplers.clone(), Vec::new()] {
+                let mut scene = base.clone();
+                scene.generator = generator.to_string();
+                scene.samplers = samplers;
+                let plan = Plan::from_scene(&scene).unwrap();
+                let planned: Vec<&str> = plan
+                    .checks
+                    .iter()
+                    .map(|c| c.check.split(':').next().unwrap())
+                    .collect();
+                // Skipped lines name a check, or several for one sampler ("a, b for s").
+                let skipped: Vec<&str> = plan
+                    .skipped
+                    .iter()
+                    .flat_map(|c| c.check.split(" for ").next().unwrap().split(", "))
+                    .collect();
+                assert!(plan.skipped.iter().all(|c| !c.reason.is_empty()));
+                for c in check::catalog() {
+                    assert!(
+                        planned.contains(&c.id) || skipped.contains(&c.id),
+                        "scene `{name}` with {generator}: `{}` is neither planned nor skipped",
+                        c.id
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn run_scene_runs_fewer_words_than_standard() {
     // "Measurably faster": count the words both draw on MINSTD (timing is for benchmarks).
     let dir = tempfile::tempdir().unwrap();

@@ -101,7 +101,56 @@ pub struct CheckInfo {
     pub params: &'static str,
     /// Builds the check from its parameters.
     pub build: Build,
+    /// What a scene plan ([`crate::scene::Plan`]) does with it.
+    pub scene: SceneRole,
 }
+
+/// What the scene planner does with a check. Every check has a role, so a plan accounts for
+/// every check in the catalog: planned, or listed as skipped with a reason.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SceneRole {
+    /// Sized from the scene's numbers by the planner, which plans it or, when the scene or the
+    /// generator rules it out, skips it with a reason of its own.
+    Planned,
+    /// Planned once for each sampler the scene's materials use; for every other sampler the
+    /// plan lists these checks as skipped together, with the reason `unused`.
+    PerSampler {
+        /// Why they are skipped for a sampler the scene does not use.
+        unused: &'static str,
+    },
+    /// Never planned for a scene: always listed as skipped.
+    Skipped {
+        /// Where its line goes among the skipped checks (ascending; rows of equal rank keep
+        /// catalog order), after those the planner skips itself.
+        rank: u8,
+        /// Why.
+        reason: SkipReason,
+    },
+}
+
+/// Why a scene plan leaves a check out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SkipReason {
+    /// The same reason for every generator.
+    Always(&'static str),
+    /// A reason depending on what is known of the generator's period.
+    ByPeriod {
+        /// An LCG: its exact period comes from theory.
+        lcg: &'static str,
+        /// Not an LCG, but its period is documented.
+        documented: &'static str,
+        /// Nothing is known.
+        unknown: &'static str,
+    },
+}
+
+/// The skip reason of the classical empirical tests, which no scene requirement asks for.
+pub const CLASSICAL_TEST: &str =
+    "classical test not tied to a scene requirement (run `--profile standard` for it)";
+
+/// The skip reason of the tests of GF(2) structure.
+pub const GF2_STRUCTURE: &str = "GF(2) structure of the bits does not bias floating-point \
+                                 estimators at this scale (in `--profile deep`)";
 
 /// A built check as the registry hands it out (for [`CheckInfo::build`]).
 pub fn boxed<C: Check + 'static>(check: Result<C>) -> Result<Box<dyn Check>> {

@@ -35,7 +35,7 @@
 //! Reference: Knuth, TAOCP vol. 2, §3.3.2 A (equidistribution) and §3.3.1 (chi-square);
 //! L'Ecuyer & Simard, TestU01 (2007), `sknuth`/`smultin` conventions for r and s.
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::bits::{Bits, KeyStream};
 use super::params::CheckParams;
 use super::second_level::{self, Step};
@@ -54,6 +54,10 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
     params: "n=N (values; default 2^20), d=D or s=S (bins, d = 2^s; default s=8), r=R (leading \
              bits dropped; default 0), N=REPS (replications; default 1)",
     build: |p| boxed(FrequencyCheck::from_params(p)),
+    scene: SceneRole::Skipped {
+        rank: 2,
+        reason: SkipReason::Always(CLASSICAL_TEST),
+    },
 }];
 
 /// Minimum expected count per cell for the chi-square approximation (the usual rule).

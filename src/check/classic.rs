@@ -41,7 +41,7 @@
 //! `sknuth_Gap`, `sknuth_SimpPoker`, `sknuth_CouponCollector`, `sknuth_MaxOft`,
 //! `sknuth_Permutation`.
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::bits::{Bits, KeyStream};
 use super::chi_square::{MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short};
 use super::params::CheckParams;
@@ -60,6 +60,10 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (gaps; default 2^16), s=S (interval 2^-s; default 4), k=K (which \
                  interval; default 0), r=R (default 0), N=REPS",
         build: |p| boxed(ClassicCheck::from_params(Kind::Gap, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "poker",
@@ -68,6 +72,10 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (hands; default 2^16), k=K (values per hand; default 5), d=D (default 8), \
                  r=R (default 0), N=REPS",
         build: |p| boxed(ClassicCheck::from_params(Kind::Poker, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "coupon",
@@ -75,6 +83,10 @@ pub const CATALOG: &[CheckInfo] = &[
                       (Stirling-number null), chi-square",
         params: "n=N (segments; default 2^15), d=D (default 8), r=R (default 0), N=REPS",
         build: |p| boxed(ClassicCheck::from_params(Kind::Coupon, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "max-of-t",
@@ -83,6 +95,10 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (groups; default 2^18), t=T (default 6), d=D (cells; default 1000), \
                  r=R (default 0), N=REPS",
         build: |p| boxed(ClassicCheck::from_params(Kind::MaxOfT, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "permutation",
@@ -90,6 +106,10 @@ pub const CATALOG: &[CheckInfo] = &[
                       chi-square",
         params: "n=N (groups; default 2^18), t=T (2..10; default 5), r=R (default 0), N=REPS",
         build: |p| boxed(ClassicCheck::from_params(Kind::Permutation, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
 ];
 

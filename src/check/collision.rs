@@ -58,7 +58,7 @@
 //! number generators", *Math. Comput. Simul.* 55 (2001); the TestU01 user's guide (`smultin`,
 //! `smarsa`).
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, SceneRole, boxed};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use crate::generator::draw::{Drawn, stream_words};
@@ -78,6 +78,7 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (points; default 2^20), d=2^s (cells per coordinate; default 2^16), \
                  t=T (dimension; default 2), r=R (leading bits dropped; default 0)",
         build: |p| boxed(CollisionCheck::from_params(p)),
+        scene: SceneRole::Planned,
     },
     CheckInfo {
         id: "birthday-spacings",
@@ -86,6 +87,7 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (points; default 2^21), d=2^s (default 2^30), t=T (default 2), \
                  r=R (leading bits dropped; default 0)",
         build: |p| boxed(BirthdaySpacingsCheck::from_params(p)),
+        scene: SceneRole::Planned,
     },
 ];
 

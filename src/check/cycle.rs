@@ -16,7 +16,7 @@
 //! Walking MINSTD's full period (2^31 − 2 steps) takes a few seconds:
 //! `rngharness run minstd --check cycle:budget=2^33`.
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::params::CheckParams;
 use super::period::judge_period;
 use crate::generator::CycleSearch;
@@ -33,6 +33,14 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
                   window in a stream; confirms the exact period where one is known",
     params: "budget=N (steps or words; default 2^24), window=W (stream words; default 8)",
     build: |p| boxed(CycleCheck::from_params(p)),
+    scene: SceneRole::Skipped {
+        rank: 4,
+        reason: SkipReason::ByPeriod {
+            lcg: "the exact period is known from theory",
+            documented: "the period is known by construction",
+            unknown: "kept out of scene plans; run --check cycle for a black box",
+        },
+    },
 }];
 
 /// Default step (or word) budget: 2^24.

@@ -23,7 +23,7 @@
 //! Reference: Knuth, TAOCP vol. 2, §3.3.1 B; Marsaglia, Tsang & Wang (2003); Simard &
 //! L'Ecuyer (2011).
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, SceneRole, boxed};
 use super::bits::{Bits, KeyStream};
 use super::chi_square::{r_param, reps_param, short};
 use super::params::CheckParams;
@@ -42,6 +42,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
     params: "n=N (uniforms; default 2^20, at most 2^24), r=R (leading bits dropped; default \
              0), N=REPS",
     build: |p| boxed(KsCheck::from_params(p)),
+    scene: SceneRole::Planned,
 }];
 
 /// Largest sample (the keys are held in memory).

@@ -19,7 +19,7 @@
 //!
 //! **Not applicable** to generators without LCG structure (skipped with that reason).
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, SceneRole, boxed};
 use super::params::CheckParams;
 use crate::generator::draw::StreamNeed;
 use crate::outcome::{Outcome, Statistic, Verdict};
@@ -39,6 +39,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
                   Knuth's μ_t and S_t for t = 2..dims (skipped for non-LCGs)",
     params: "dims=T (2..24, default 8), stride=L (tuples of every L-th output, default 1)",
     build: |p| boxed(LatticeCheck::from_params(p)),
+    scene: SceneRole::Planned,
 }];
 
 /// The spectral-test check.

@@ -60,7 +60,7 @@
 //! (1969); R. A. Rueppel, *Analysis and Design of Stream Ciphers* (1986); NIST SP 800-22
 //! rev. 1a §2.10 and §3.10; the TestU01 user's guide (`smarsa`, `scomp`).
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, GF2_STRUCTURE, SceneRole, SkipReason, boxed};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use crate::generator::BATCH;
@@ -82,6 +82,10 @@ pub const CATALOG: &[CheckInfo] = &[
                  r=R (leading bits dropped; default 0), s=S (bits per word; default 32 or \
                  the usable width)",
         build: |p| boxed(MatrixRankCheck::from_params(p)),
+        scene: SceneRole::Skipped {
+            rank: 3,
+            reason: SkipReason::Always(GF2_STRUCTURE),
+        },
     },
     CheckInfo {
         id: "linear-complexity",
@@ -90,6 +94,10 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "bits=N (words, one bit each; default 2^16), bit=B (from the top of the \
                  declared width; default 0)",
         build: |p| boxed(LinearComplexityCheck::from_params(p)),
+        scene: SceneRole::Skipped {
+            rank: 3,
+            reason: SkipReason::Always(GF2_STRUCTURE),
+        },
     },
 ];
 

@@ -26,7 +26,9 @@ pub mod sampler;
 pub mod second_level;
 pub mod serial;
 
-pub use api::{Build, Check, CheckInfo, CheckInput, NoProgress, Progress, boxed};
+pub use api::{
+    Build, Check, CheckInfo, CheckInput, NoProgress, Progress, SceneRole, SkipReason, boxed,
+};
 pub use battery::{Battery, BatteryOptions};
 pub use params::CheckParams;
 pub use registry::{build, catalog, info};

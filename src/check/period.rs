@@ -20,7 +20,7 @@
 //!
 //! Reference: Knuth, TAOCP vol. 2, §3.2.1.2–3; Hull & Dobell (1962); Park & Miller (1988).
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, SceneRole, boxed};
 use super::params::CheckParams;
 use crate::Result;
 use crate::generator::draw::StreamNeed;
@@ -35,6 +35,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
                   against the run's sample budget (use at most √period samples)",
     params: "samples=N (planned draws; default: the run's largest check)",
     build: |p| boxed(PeriodCheck::from_params(p)),
+    scene: SceneRole::Planned,
 }];
 
 /// The exact period check.

@@ -18,7 +18,7 @@
 //! stream that runs out makes the check *not run*. Reference: the chapter's §4.2 (inverse
 //! transform and KS against H(x)); Mann & Wald (1942) for the cell count.
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{Check, CheckInfo, CheckInput, SceneRole, boxed};
 use super::params::CheckParams;
 use crate::Result;
 use crate::outcome::{Outcome, Statistic, Verdict};
@@ -34,6 +34,9 @@ pub const CATALOG: &[CheckInfo] = &[
                       generator driving the warp; exact finite-n p-value",
         params: "sampler=NAME[:key=value;…] (default cosine-hemisphere), n=N points (default 2^20)",
         build: |p| boxed(SamplerCheck::from_params("sampler-ks", p)),
+        scene: SceneRole::PerSampler {
+            unused: "the scene's materials do not use this sampler",
+        },
     },
     CheckInfo {
         id: "sampler-chi2",
@@ -41,6 +44,9 @@ pub const CATALOG: &[CheckInfo] = &[
                       chart, pdf integrated per cell, zero-pdf samples fail)",
         params: "sampler=NAME[:key=value;…] (default cosine-hemisphere), n=N points (default 2^20)",
         build: |p| boxed(SamplerCheck::from_params("sampler-chi2", p)),
+        scene: SceneRole::PerSampler {
+            unused: "the scene's materials do not use this sampler",
+        },
     },
 ];
 

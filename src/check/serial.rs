@@ -36,7 +36,7 @@
 //! numbers and other tests for randomness", Proc. Cambridge Philos. Soc. 49 (1953);
 //! L'Ecuyer & Simard, TestU01 (2007), `smarsa_SerialOver`.
 
-use super::api::{Check, CheckInfo, CheckInput, boxed};
+use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::bits::{Bits, KeyStream};
 use super::chi_square::{
     MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue, r_param,
@@ -58,6 +58,10 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (tuples; default 2^20), d=D or s=S (values per coordinate; default 16), \
                  t=T (2..8; default 3), r=R (leading bits dropped; default 0), N=REPS",
         build: |p| boxed(SerialCheck::from_params(p, false)),
+        scene: SceneRole::Skipped {
+            rank: 2,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "serial-overlapping",
@@ -66,6 +70,7 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (words; default 2^20), d=D or s=S (default 16), t=T (2..8; default 3), \
                  r=R (default 0), N=REPS",
         build: |p| boxed(SerialCheck::from_params(p, true)),
+        scene: SceneRole::Planned,
     },
 ];
 
