@@ -11,7 +11,8 @@
 //! distributions in [`stats`], warps and their tests in [`sampler`].
 //!
 //! ```
-//! use rngharness::check::{self, Battery, BatteryOptions, CheckParams, Verdict};
+//! use rngharness::check::{self, Battery, BatteryOptions, CheckParams};
+//! use rngharness::Verdict;
 //! use rngharness::{GeneratorSpec, generator::Seed};
 //!
 //! // RANDU's triples lie on 15 planes; birthday spacings see its lattice too.
@@ -44,9 +45,10 @@ pub mod scene;
 pub mod stats;
 pub mod theory;
 
-pub use check::{Check, Outcome, Verdict};
+pub use check::Check;
 pub use error::{Error, Result};
 pub use generator::{Generator, GeneratorSpec};
+pub use outcome::{Outcome, Verdict};
 pub use report::Report;
 pub use sampler::Sampler;
 pub use stats::PValue;

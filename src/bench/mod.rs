@@ -29,7 +29,7 @@
 //! slope and an infinite efficiency (reported as null).
 //!
 //! Determinism: every (configuration, n, seed) gets its own stream seeded by
-//! [`derive_seed`](crate::check::derive_seed)(run seed, key), so every number except the
+//! [`derive_seed`](crate::generator::draw::derive_seed)(run seed, key), so every number except the
 //! timings depends only on the run seed, not on threads or on which other configurations ran.
 
 pub mod estimators;
@@ -296,7 +296,13 @@ pub fn run(cfg: &BenchConfig, progress: &dyn BenchProgress) -> Result<BenchRepor
                         spec.canonical(),
                         st.name()
                     );
-                    jobs.push((gi, si, ni, n, crate::check::derive_seed(cfg.seed, &key)));
+                    jobs.push((
+                        gi,
+                        si,
+                        ni,
+                        n,
+                        crate::generator::draw::derive_seed(cfg.seed, &key),
+                    ));
                 }
             }
         }

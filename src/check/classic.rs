@@ -1,7 +1,7 @@
 //! Knuth's classical empirical tests: gap, simple poker, coupon collector, maximum-of-t and
 //! permutation (TAOCP vol. 2, §3.3.2 C, D, E, F(t-max), G-like order patterns).
 //!
-//! All take their values from the words' bits r+1 … as [`super::chi_square::Keys`] describes
+//! All take their values from the words' bits r+1 … as [`super::bits::Bits`] describes
 //! (only the generator's declared width is used; a test needing more bits than are left is
 //! *skipped*), end in Pearson's chi-square over cells with **exact** probabilities, adjacent
 //! cells pooled to expected ≥ 5 ([`super::chi_square::pearson`]), and take the p-value from
@@ -41,12 +41,13 @@
 //! `sknuth_Gap`, `sknuth_SimpPoker`, `sknuth_CouponCollector`, `sknuth_MaxOft`,
 //! `sknuth_Permutation`.
 
-use super::chi_square::{
-    KeyStream, Keys, MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short,
-};
+use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::bits::{Bits, KeyStream};
+use super::chi_square::{MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short};
+use super::params::CheckParams;
 use super::second_level::{self, Step};
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Verdict};
 use crate::generator::BATCH;
+use crate::outcome::{Outcome, Verdict};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -58,6 +59,11 @@ pub const CATALOG: &[CheckInfo] = &[
                       geometric null, chi-square",
         params: "n=N (gaps; default 2^16), s=S (interval 2^-s; default 4), k=K (which \
                  interval; default 0), r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Gap, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "poker",
@@ -65,12 +71,22 @@ pub const CATALOG: &[CheckInfo] = &[
                       0..d (Stirling-number null), chi-square",
         params: "n=N (hands; default 2^16), k=K (values per hand; default 5), d=D (default 8), \
                  r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Poker, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "coupon",
         description: "coupon collector: segment lengths until all d values are seen \
                       (Stirling-number null), chi-square",
         params: "n=N (segments; default 2^15), d=D (default 8), r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Coupon, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "max-of-t",
@@ -78,27 +94,24 @@ pub const CATALOG: &[CheckInfo] = &[
                       uniform under the null)",
         params: "n=N (groups; default 2^18), t=T (default 6), d=D (cells; default 1000), \
                  r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::MaxOfT, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "permutation",
         description: "permutation test: order patterns of t successive values over t! cells, \
                       chi-square",
         params: "n=N (groups; default 2^18), t=T (2..10; default 5), r=R (default 0), N=REPS",
+        build: |p| boxed(ClassicCheck::from_params(Kind::Permutation, p)),
+        scene: SceneRole::Skipped {
+            rank: 1,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    let kind = match id {
-        "gap" => Kind::Gap,
-        "poker" => Kind::Poker,
-        "coupon" => Kind::Coupon,
-        "max-of-t" => Kind::MaxOfT,
-        "permutation" => Kind::Permutation,
-        _ => return None,
-    };
-    Some(ClassicCheck::from_params(kind, params).map(|c| Box::new(c) as _))
-}
 
 /// Which classical test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -310,7 +323,7 @@ impl ClassicCheck {
             Kind::Gap => {
                 let keys = s.keys();
                 let sbits = self.d.trailing_zeros();
-                let shift = keys.bits - sbits;
+                let shift = keys.key_bits - sbits;
                 let target = self.k;
                 let last = counts.len() - 1;
                 let mut left = self.n;
@@ -351,7 +364,7 @@ impl ClassicCheck {
                 let mut seen = 0u64;
                 let small = d <= 64;
                 let shift = if d.is_power_of_two() {
-                    Some(keys.bits - d.trailing_zeros())
+                    Some(keys.key_bits - d.trailing_zeros())
                 } else {
                     None
                 };
@@ -434,7 +447,7 @@ impl ClassicCheck {
                     let batch = s.next(want)?;
                     let got = batch.len() as u64;
                     if small && d.is_power_of_two() {
-                        let shift = keys.bits - d.trailing_zeros();
+                        let shift = keys.key_bits - d.trailing_zeros();
                         for &key in batch {
                             seen |= 1u64 << (key >> shift);
                             len += 1;
@@ -708,7 +721,7 @@ impl Check for ClassicCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let keys = match Keys::new(&*input.generator, self.r, self.values_needed()) {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.values_needed()) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };

@@ -5,7 +5,7 @@
 //! neither is expected to see anything in a generator with a nonlinear output (PCG, SplitMix,
 //! xoshiro's `++` scrambler).
 //!
-//! Bits come from each word's *declared width* by [`super::collision::BitPicker`]: `r`
+//! Bits come from each word's *declared width* by [`super::bits::Bits::field`]: `r`
 //! leading bits dropped, the next `s` (or one bit, `bit`) taken — a 31-bit generator gives at
 //! most 31 bits per word. A check asking for bits beyond the width is *skipped* (not
 //! applicable), never run on bits that do not exist.
@@ -60,9 +60,12 @@
 //! (1969); R. A. Rueppel, *Analysis and Design of Stream Ciphers* (1986); NIST SP 800-22
 //! rev. 1a §2.10 and §3.10; the TestU01 user's guide (`smarsa`, `scomp`).
 
-use super::collision::picker_or_skip;
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, Verdict};
+use super::api::{Check, CheckInfo, CheckInput, GF2_STRUCTURE, SceneRole, SkipReason, boxed};
+use super::bits::{Bits, field_or_skip};
+use super::params::CheckParams;
 use crate::generator::BATCH;
+use crate::generator::draw::stream_words;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::special::ln_one_minus_exp;
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
@@ -78,6 +81,11 @@ pub const CATALOG: &[CheckInfo] = &[
         params: "n=N (matrices; default 2^14), l=L (size; default 32, up to 2^15), \
                  r=R (leading bits dropped; default 0), s=S (bits per word; default 32 or \
                  the usable width)",
+        build: |p| boxed(MatrixRankCheck::from_params(p)),
+        scene: SceneRole::Skipped {
+            rank: 3,
+            reason: SkipReason::Always(GF2_STRUCTURE),
+        },
     },
     CheckInfo {
         id: "linear-complexity",
@@ -85,19 +93,13 @@ pub const CATALOG: &[CheckInfo] = &[
                       exact law around N/2; catches MT19937 (L = 19937) from N ≥ 39907",
         params: "bits=N (words, one bit each; default 2^16), bit=B (from the top of the \
                  declared width; default 0)",
+        build: |p| boxed(LinearComplexityCheck::from_params(p)),
+        scene: SceneRole::Skipped {
+            rank: 3,
+            reason: SkipReason::Always(GF2_STRUCTURE),
+        },
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    match id {
-        "matrix-rank" => Some(MatrixRankCheck::from_params(params).map(|c| Box::new(c) as _)),
-        "linear-complexity" => {
-            Some(LinearComplexityCheck::from_params(params).map(|c| Box::new(c) as _))
-        }
-        _ => None,
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // Rank over GF(2).
@@ -370,18 +372,12 @@ impl Check for MatrixRankCheck {
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
         let g = &mut *input.generator;
-        let usable = match g.uniform_map() {
-            crate::generator::UniformMap::Modulus { m } if m.is_power_of_two() => {
-                m.trailing_zeros()
-            }
-            crate::generator::UniformMap::Modulus { m } if m > 1 << 53 => 53,
-            _ => g.bits(),
-        };
+        let usable = Bits::field_width(g);
         let s = match self.s {
             Some(s) => s,
             None => 32.min(usable.saturating_sub(self.r)).max(1),
         };
-        let picker = match picker_or_skip(g, self.r, s, "matrix-rank") {
+        let picker = match field_or_skip(g, self.r, s, "matrix-rank") {
             Ok(p) => p,
             Err(skipped) => return Ok(*skipped),
         };
@@ -393,7 +389,7 @@ impl Check for MatrixRankCheck {
         if self.l >= 1024 {
             progress.start("matrix rank", total);
         }
-        let drawn = super::stream_words(g, words, |batch| {
+        let drawn = stream_words(g, words, |batch| {
             picker.pick_into(batch, &mut vals);
             for &v in &vals[..batch.len()] {
                 if filler.done < total {
@@ -417,7 +413,7 @@ impl Check for MatrixRankCheck {
             .figure("matrices", self.n)
             .figure("size", l)
             .figure("bits_per_word", s)
-            .figure("bits", picker.describe())
+            .figure("bits", picker.describe_field())
             .figure("deficiency_counts", &counts)
             .figure("max_deficiency", max_def)
             .figure("min_rank", l - max_def);
@@ -698,7 +694,7 @@ impl Check for LinearComplexityCheck {
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
         let g = &mut *input.generator;
-        let picker = match picker_or_skip(g, self.bit, 1, "linear-complexity: bit") {
+        let picker = match field_or_skip(g, self.bit, 1, "linear-complexity: bit") {
             Ok(p) => p,
             Err(skipped) => return Ok(*skipped),
         };
@@ -706,7 +702,7 @@ impl Check for LinearComplexityCheck {
         let mut seq = vec![0u64; n.div_ceil(64)];
         let mut vals = vec![0u64; BATCH];
         let mut i = 0usize;
-        let drawn = super::stream_words(g, self.bits, |batch| {
+        let drawn = stream_words(g, self.bits, |batch| {
             picker.pick_into(batch, &mut vals);
             for &v in &vals[..batch.len()] {
                 seq[i / 64] |= v << (i % 64);
@@ -723,7 +719,7 @@ impl Check for LinearComplexityCheck {
             .figure("linear_complexity", l)
             .figure("expected", mean)
             .figure("deviation", l as f64 - mean)
-            .figure("bits", picker.describe())
+            .figure("bits", picker.describe_field())
             .with_p(p, &input.bands);
         o.statistic = Some(Statistic {
             name: "linear_complexity".into(),

@@ -7,7 +7,7 @@
 //! the cells too evenly.
 //!
 //! **Values**: each word gives one value in {0, …, d − 1} from its bits r+1 … (see
-//! [`super::chi_square::Keys`]); a tuple is t successive values, its cell the base-d number
+//! [`super::bits::Bits`]); a tuple is t successive values, its cell the base-d number
 //! they spell.
 //!
 //! **`serial`** (non-overlapping): n tuples from n·t words; counts O_c over d^t cells;
@@ -36,13 +36,16 @@
 //! numbers and other tests for randomness", Proc. Cambridge Philos. Soc. 49 (1953);
 //! L'Ecuyer & Simard, TestU01 (2007), `smarsa_SerialOver`.
 
+use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::bits::{Bits, KeyStream};
 use super::chi_square::{
-    KeyStream, Keys, MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue,
-    r_param, reps_param, short,
+    MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue, r_param,
+    reps_param, short,
 };
+use super::params::CheckParams;
 use super::second_level::{self, Step};
-use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, Verdict};
 use crate::generator::BATCH;
+use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -54,6 +57,11 @@ pub const CATALOG: &[CheckInfo] = &[
                       over d^t cells",
         params: "n=N (tuples; default 2^20), d=D or s=S (values per coordinate; default 16), \
                  t=T (2..8; default 3), r=R (leading bits dropped; default 0), N=REPS",
+        build: |p| boxed(SerialCheck::from_params(p, false)),
+        scene: SceneRole::Skipped {
+            rank: 2,
+            reason: SkipReason::Always(CLASSICAL_TEST),
+        },
     },
     CheckInfo {
         id: "serial-overlapping",
@@ -61,18 +69,10 @@ pub const CATALOG: &[CheckInfo] = &[
                       ψ²_(t−2) of n circular overlapping t-tuples (chi-square null)",
         params: "n=N (words; default 2^20), d=D or s=S (default 16), t=T (2..8; default 3), \
                  r=R (default 0), N=REPS",
+        build: |p| boxed(SerialCheck::from_params(p, true)),
+        scene: SceneRole::Planned,
     },
 ];
-
-/// Build a check of this module by id; `None` if the id is not one of this module's.
-pub fn build(id: &str, params: &CheckParams) -> Option<Result<Box<dyn Check>>> {
-    let overlapping = match id {
-        "serial" => false,
-        "serial-overlapping" => true,
-        _ => return None,
-    };
-    Some(SerialCheck::from_params(params, overlapping).map(|c| Box::new(c) as _))
-}
 
 /// The serial test.
 #[derive(Debug, Clone)]
@@ -184,7 +184,7 @@ impl SerialCheck {
         let cells = counts.len() as u64;
         let top = cells / d; // d^(t−1)
         let pow2 = d.is_power_of_two();
-        let shift = keys.bits - d.trailing_zeros();
+        let shift = keys.key_bits - d.trailing_zeros();
         let sbits = d.trailing_zeros();
         let mask = cells - 1;
         let digit = |k: u64| -> u64 { if pow2 { k >> shift } else { keys.digit(k, d) } };
@@ -354,7 +354,7 @@ impl Check for SerialCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let keys = match Keys::new(&*input.generator, self.r, self.d) {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };
@@ -368,7 +368,7 @@ impl Check for SerialCheck {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check::{CheckInput, NoProgress};
+    use crate::check::api::{CheckInput, NoProgress};
     use crate::generator::{Generator, GeneratorSpec, UniformMap};
     use crate::stats::Bands;
 

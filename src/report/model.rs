@@ -2,7 +2,7 @@
 //! JSON schema; fields are only ever added within a schema version. Data only: the verdict
 //! policy that fills `summary` lives in `run::policy`.
 
-use crate::check::{Outcome, Verdict};
+use crate::outcome::{Outcome, Verdict};
 use crate::stats::{Bands, PValue};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
