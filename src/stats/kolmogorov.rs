@@ -31,14 +31,13 @@
 //! error for an invalid statistic.
 
 use crate::stats::PValue;
+use crate::stats::consts::{LN_SQRT_2PI_NEXT_DOWN, PI_SQ};
 use crate::{Error, Result};
 use std::f64::consts::{LN_2, PI};
 
 /// The median of H: H(MEDIAN) = ½ (root of the 60-digit cdf, 0.82757355518990772…). The
 /// two series switch here.
 pub const MEDIAN: f64 = 0.827_573_555_189_907_7;
-
-const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_7;
 
 /// Σ_{k ≥ k0} term(k) — with alternating signs (+, −, +, … from k0) when `alternate` —
 /// adding terms until one no longer changes the sum: every series here converges faster
@@ -63,10 +62,10 @@ fn sum_series(k0: f64, alternate: bool, mut term: impl FnMut(f64) -> f64) -> f64
 
 /// ln H(x) from the theta series (for 0 < x < MEDIAN).
 fn ln_cdf_theta(x: f64) -> f64 {
-    let c = PI * PI / (8.0 * x * x);
+    let c = PI_SQ / (8.0 * x * x);
     // Σ_{k≥2} exp(−((2k−1)² − 1)·c) = Σ exp(−4k(k−1)·c)
     let s = sum_series(2.0, false, |k| (-4.0 * k * (k - 1.0) * c).exp());
-    LN_SQRT_2PI - x.ln() - c + s.ln_1p()
+    LN_SQRT_2PI_NEXT_DOWN - x.ln() - c + s.ln_1p()
 }
 
 /// ln(1 − H(x)) from the alternating series (for x ≥ MEDIAN).

@@ -160,8 +160,8 @@ pub fn pvalue(n: u64, d: f64) -> Result<PValue> {
 /// n ≥ 1 and 1/n < d < 1 are assumed.
 pub mod method {
     use super::*;
+    use crate::stats::consts::{LN_2_HI, LN_2_LO, PI_SQ};
     use crate::stats::smirnov::ln_dpois;
-    use std::f64::consts::PI;
 
     /// (k, h, 1 − h) with n·d = k − h, k integer, 0 < h ≤ 1 (from the exact n·d).
     pub fn split(n: u64, d: f64) -> (usize, f64, f64) {
@@ -261,16 +261,12 @@ pub mod method {
         }
     }
 
-    /// fdlibm's split of ln 2: LN2_HI has 32 significant bits, so s·LN2_HI is exact for
-    /// |s| < 2^21.
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000); // 6.93147180369123816490e-01
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76); // 1.90821492927058770002e-10
-
-    /// s·ln 2 − t, without losing the digits of the (small) difference when both are large.
+    /// s·ln 2 − t, without losing the digits of the (small) difference when both are large
+    /// (fdlibm's split of ln 2: s·LN_2_HI is exact for |s| < 2^21).
     fn ln2_times_minus(s: i64, t: u64) -> f64 {
         let s1 = (s >> 20) << 20;
         let s0 = s - s1;
-        ((s1 as f64 * LN2_HI - t as f64) + s0 as f64 * LN2_HI) + s as f64 * LN2_LO
+        ((s1 as f64 * LN_2_HI - t as f64) + s0 as f64 * LN_2_HI) + s as f64 * LN_2_LO
     }
 
     /// Per-step log bias of the rounded coefficients 1/e!: Σ_e P(e) ln(fl(1/e!)·e!), with
@@ -527,7 +523,7 @@ pub mod method {
         let z = nf.sqrt() * d;
         let (lk0, s0) = (kolmogorov::ln_cdf(z), kolmogorov::sf(z));
         let (z2, z3, z4, z6) = (z * z, z * z * z, z.powi(4), z.powi(6));
-        let pi2 = PI * PI;
+        let pi2 = PI_SQ;
         let pi4 = pi2 * pi2;
         let pi6 = pi4 * pi2;
         let (k1a, k1b) = (-z2, pi2 / 4.0);
@@ -559,7 +555,7 @@ pub mod method {
             s3 += w * (k3a + k3b * m2 + k3c * m2 * m2 + k3d * m2 * m2 * m2);
             kk += 1.0;
         }
-        let sq2pi = (2.0 * PI).sqrt();
+        let sq2pi = (2.0 * std::f64::consts::PI).sqrt();
         let mut k1 = s1 * sq2pi / (6.0 * z4);
         let mut k2 = s2 * sq2pi / (72.0 * z.powi(7));
         let mut k3 = s3 * sq2pi / (6480.0 * z.powi(10));

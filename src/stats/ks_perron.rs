@@ -68,6 +68,7 @@
 //! [`ln_cdf`] returns `None` unless n·d ≥ 1, d < ½, x = √n·d ≤ [`X_MAX`] and m ≤
 //! [`M_MAX`], or if an iteration fails its checks (not seen in the sweeps).
 
+use crate::stats::consts::E_LO;
 use crate::stats::smirnov::{ln_dpois, ln_one_minus_exp, nd_exact};
 use std::f64::consts::PI;
 
@@ -192,11 +193,10 @@ impl Dd {
     }
 }
 
-/// e = exp(1) as a double-double: hi is the rounded f64, lo = e − hi from 60-digit decimal
-/// arithmetic (an independent script).
+/// e = exp(1) as a double-double: hi is the rounded f64, lo = e − hi correctly rounded.
 const E_DD: Dd = Dd {
     hi: std::f64::consts::E,
-    lo: 1.445_646_891_729_250_2e-16,
+    lo: E_LO,
 };
 
 /// One Dot2 step: s + c += x·v exactly enough (x in double-double, v in double).

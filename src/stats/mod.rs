@@ -4,6 +4,7 @@
 //! high-precision references in `fixtures/reference/`.
 
 pub mod chi2;
+pub mod consts;
 pub mod discrete;
 pub mod ecdf;
 pub mod kolmogorov;

@@ -65,14 +65,13 @@
 //! outside [0, 1] is an error (a statistic outside [0, 1] cannot come from a sample).
 
 use crate::stats::PValue;
+use crate::stats::consts::LN_SQRT_2PI_NEXT_DOWN;
 use crate::{Error, Result};
 
 /// Largest n·d for which the lower tail uses the alternating complementary sum: its
 /// cancellation (largest term over the sum) is ~20 at n·d = 5 and ~5000 at n·d = 10,
 /// independently of n (checked in exact rationals), so up to 8 it costs ≲ 1e-13.
 pub const ALT_MAX_ND: f64 = 8.0;
-
-const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_7;
 
 /// Stirling-series error δ(n) = ln n! − (n + ½) ln n + n − ½ ln 2π, for n ≤ 30, computed
 /// with 50-digit decimal arithmetic (an independent script; the values are exact to the
@@ -189,7 +188,7 @@ pub fn ln_factorial(n: u64) -> f64 {
         return 0.0;
     }
     let x = n as f64;
-    stirlerr(n) + (x + 0.5) * x.ln() - x + LN_SQRT_2PI
+    stirlerr(n) + (x + 0.5) * x.ln() - x + LN_SQRT_2PI_NEXT_DOWN
 }
 
 /// ln(n!/n^n), without the cancellation of ln n! against n ln n:
@@ -201,7 +200,7 @@ pub(crate) fn ln_factorial_over_power(n: u64) -> f64 {
         let f: f64 = (1..=n).map(|i| i as f64).product();
         return f.ln() - x * x.ln();
     }
-    stirlerr(n) + 0.5 * x.ln() + LN_SQRT_2PI - x
+    stirlerr(n) + 0.5 * x.ln() + LN_SQRT_2PI_NEXT_DOWN - x
 }
 
 /// ln of the Poisson probability P(N = x) for N ~ Poisson(lambda), in Loader's form.
@@ -210,7 +209,7 @@ pub(crate) fn ln_dpois(x: u64, lambda: f64) -> f64 {
         return -lambda;
     }
     let xf = x as f64;
-    -stirlerr(x) - bd0(xf, lambda) - 0.5 * xf.ln() - LN_SQRT_2PI
+    -stirlerr(x) - bd0(xf, lambda) - 0.5 * xf.ln() - LN_SQRT_2PI_NEXT_DOWN
 }
 
 /// ln(1 − e^x) for x ≤ 0, accurate on both sides of −ln 2.
@@ -355,7 +354,7 @@ impl IntTerms {
         let ad = a + a_lo;
         self.st_n - stirlerr(j) - stirlerr(self.n - j) - bd0_diff(jf, p, -ad) - bd0_diff(nj, q, ad)
             + (a / p * (nf / (jf * nj)).sqrt()).ln()
-            - LN_SQRT_2PI
+            - LN_SQRT_2PI_NEXT_DOWN
     }
 
     /// ln Σ_{j=0}^{last} term(j), every term (about 40 ns each in release).
@@ -543,7 +542,7 @@ pub fn asymptotic_sf(n: u64, d: f64) -> Result<f64> {
 /// The fast path of [`ln_sf_bt`]: the sum of the Birnbaum–Tingey terms as an integral,
 /// by the trapezoid rule in the variable s = logit(u), u = (n·d + j)/n.
 mod trapezoid {
-    use super::{LN_SQRT_2PI, SERIES_MIN, bd0_diff, nd_exact, stirlerr, stirlerr_real};
+    use super::{LN_SQRT_2PI_NEXT_DOWN, SERIES_MIN, bd0_diff, nd_exact, stirlerr, stirlerr_real};
 
     /// Largest curvature |d² ln term/dj²| allowed at the outermost nodes that carry weight
     /// (ln G within `cut` of the peak): there the terms vary on a scale of ≥ 1/√0.1 ≈ 3
@@ -649,7 +648,7 @@ mod trapezoid {
                 - bd0_diff(j, p, -ad)
                 - bd0_diff(x, q, ad)
                 + (self.a / p * (self.nf / (j * x)).sqrt()).ln()
-                - LN_SQRT_2PI
+                - LN_SQRT_2PI_NEXT_DOWN
                 + nd.ln_jac
         }
 
@@ -1051,7 +1050,7 @@ mod fast_path_tests {
             let ln_gamma = fact(2 * k).ln() + 0.5 * std::f64::consts::PI.ln()
                 - f64::from(k) * 4f64.ln()
                 - fact(k).ln();
-            let delta = ln_gamma - (x + 0.5) * x.ln() + x - LN_SQRT_2PI;
+            let delta = ln_gamma - (x + 0.5) * x.ln() + x - LN_SQRT_2PI_NEXT_DOWN;
             assert!((stirlerr_real(x) - delta).abs() < 1e-14, "x={x}");
         }
         assert!((stirlerr_real(19.5) - stirlerr_series(19.5)).abs() < 5e-16);

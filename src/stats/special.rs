@@ -40,14 +40,9 @@
 //! The Temme coefficients come from `fixtures/scripts/temme_coefficients.py` (exact rationals), the
 //! ln Γ Taylor coefficients and the erfcx grid from `fixtures/scripts/special_tables.py` (60 digits).
 
-use std::f64::consts::PI;
+use crate::stats::consts::{EULER_GAMMA, LN_SQRT_2PI};
+use std::f64::consts::{FRAC_2_SQRT_PI, PI};
 
-/// Euler's constant γ.
-const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
-/// ½ ln(2π).
-const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
-/// 2/√π.
-const TWO_OVER_SQRT_PI: f64 = std::f64::consts::FRAC_2_SQRT_PI;
 /// Relative tolerance at which series and continued fractions stop.
 const TOL: f64 = 1e-17;
 
@@ -665,7 +660,7 @@ pub fn erfcx(x: f64) -> f64 {
         let z0 = i / 8.0;
         let h = x - z0;
         let mut c_prev = ERFCX_GRID[i as usize];
-        let mut c = 2.0 * z0 * c_prev - TWO_OVER_SQRT_PI;
+        let mut c = 2.0 * z0 * c_prev - FRAC_2_SQRT_PI;
         let mut sum = c_prev + c * h;
         let mut hn = h;
         for n in 1..40 {
