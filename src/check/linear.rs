@@ -63,7 +63,7 @@
 use super::collision::picker_or_skip;
 use super::{Check, CheckInfo, CheckInput, CheckParams, Outcome, Statistic, Verdict};
 use crate::generator::BATCH;
-use crate::stats::special::ln_one_minus_exp;
+use crate::stats::kernels::ln_one_minus_exp;
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
 use std::collections::BTreeMap;

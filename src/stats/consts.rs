@@ -15,7 +15,7 @@ pub const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
 /// The double one ulp below [`LN_SQRT_2PI`] (0x3FED67F1C864BEB4, 7.2e-17 below ln √(2π)
 /// where the correctly rounded value is 3.9e-17 above).
 ///
-/// The Stirling and Poisson terms of [`crate::stats::smirnov`] (and through them every
+/// The Stirling and Poisson terms of [`crate::stats::kernels`] (and through them every
 /// finite-n Kolmogorov–Smirnov p-value) and the theta series of
 /// [`crate::stats::kolmogorov`] were written, and their accuracy measured, with this
 /// value; it is kept there so that their results stay bit for bit what they were.

@@ -30,7 +30,8 @@
 
 use crate::error::{Error, Result};
 use crate::stats::PValue;
-use crate::stats::special::{ln_gamma_pq, ln_one_minus_exp, stirling_error};
+use crate::stats::kernels::ln_one_minus_exp;
+use crate::stats::special::{ln_gamma_pq, stirling_error};
 use std::f64::consts::PI;
 
 fn check_lambda(lambda: f64) -> Result<()> {

@@ -32,7 +32,8 @@
 //! P(D_n ≤ d) = 0 and P(D_n ≥ d) = 1.
 
 use crate::Result;
-use crate::stats::smirnov::{self, ln_factorial_over_power, ln_one_minus_exp, nd_exact};
+use crate::stats::kernels::{ln_factorial_over_power, ln_one_minus_exp, nd_exact};
+use crate::stats::smirnov;
 use crate::stats::{PValue, kolmogorov, ks_perron, ks_table};
 
 /// From this n·d² on, sf = 2·P(D_n^+ ≥ d): the chance of crossing both boundaries is
@@ -161,7 +162,7 @@ pub fn pvalue(n: u64, d: f64) -> Result<PValue> {
 pub mod method {
     use super::*;
     use crate::stats::consts::{LN_2_HI, LN_2_LO, PI_SQ};
-    use crate::stats::smirnov::ln_dpois;
+    use crate::stats::kernels::ln_dpois;
 
     /// (k, h, 1 − h) with n·d = k − h, k integer, 0 < h ≤ 1 (from the exact n·d).
     pub fn split(n: u64, d: f64) -> (usize, f64, f64) {

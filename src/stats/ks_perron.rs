@@ -69,7 +69,7 @@
 //! [`M_MAX`], or if an iteration fails its checks (not seen in the sweeps).
 
 use crate::stats::consts::E_LO;
-use crate::stats::smirnov::{ln_dpois, ln_one_minus_exp, nd_exact};
+use crate::stats::kernels::{ln_dpois, ln_one_minus_exp, nd_exact};
 use std::f64::consts::PI;
 
 /// Largest x = √n·d accepted: up to here four modes leave the fifth below 1e-20, and the
@@ -909,7 +909,7 @@ mod tests {
     fn nd_equal_one() {
         let n = 1024u64;
         let got = ln_cdf(n, 1.0 / n as f64).unwrap();
-        let want = crate::stats::smirnov::ln_factorial_over_power(n);
+        let want = crate::stats::kernels::ln_factorial_over_power(n);
         assert!((got - want).abs() <= TOL_DURBIN, "{got} vs {want}");
     }
 

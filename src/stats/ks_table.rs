@@ -22,8 +22,8 @@
 //!
 //! Cost: one Pelz–Good evaluation (~1 µs) and ≤ 5 Chebyshev sums of ≤ 28 terms.
 
+use crate::stats::kernels::ln_one_minus_exp;
 use crate::stats::ks::method;
-use crate::stats::smirnov::ln_one_minus_exp;
 
 #[allow(clippy::unreadable_literal)]
 mod data;

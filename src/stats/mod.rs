@@ -7,6 +7,7 @@ pub mod chi2;
 pub mod consts;
 pub mod discrete;
 pub mod ecdf;
+pub mod kernels;
 pub mod kolmogorov;
 pub mod ks;
 pub mod ks_perron;

@@ -22,6 +22,7 @@
 //! between the two logs uses `ln_1p`/`exp_m1`, accurate to a few ulp everywhere.
 
 use crate::error::{Error, Result};
+use crate::stats::kernels::ln_one_minus_exp;
 use serde::{Deserialize, Serialize, Serializer};
 
 /// A p-value with full dynamic range in both tails.
@@ -53,13 +54,10 @@ impl PValue {
     /// From ln p alone (for example a far upper tail computed in log space).
     pub fn from_ln_p(ln_p: f64) -> Self {
         let ln_p = ln_p.min(0.0);
-        // ln(1 - e^x): for x > -ln 2 use ln(-expm1(x)), else ln_1p(-e^x).
-        let ln_q = if ln_p > -std::f64::consts::LN_2 {
-            (-ln_p.exp_m1()).ln()
-        } else {
-            (-ln_p.exp()).ln_1p()
-        };
-        PValue { ln_p, ln_q }
+        PValue {
+            ln_p,
+            ln_q: ln_one_minus_exp(ln_p),
+        }
     }
 
     /// From ln(1 − p) alone (a p-value that is the complement of a tiny lower tail).
@@ -139,15 +137,6 @@ impl PValue {
                 ln_q: ln_t,
             }
         }
-    }
-}
-
-/// ln(1 − e^l) for l ≤ 0, accurate in both regimes.
-fn ln_one_minus_exp(l: f64) -> f64 {
-    if l > -std::f64::consts::LN_2 {
-        (-l.exp_m1()).ln()
-    } else {
-        (-l.exp()).ln_1p()
     }
 }
 

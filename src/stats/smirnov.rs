@@ -66,169 +66,13 @@
 
 use crate::stats::PValue;
 use crate::stats::consts::LN_SQRT_2PI_NEXT_DOWN;
+use crate::stats::kernels::{bd0_diff, ln_one_minus_exp, nd_exact, stirlerr};
 use crate::{Error, Result};
 
 /// Largest n·d for which the lower tail uses the alternating complementary sum: its
 /// cancellation (largest term over the sum) is ~20 at n·d = 5 and ~5000 at n·d = 10,
 /// independently of n (checked in exact rationals), so up to 8 it costs ≲ 1e-13.
 pub const ALT_MAX_ND: f64 = 8.0;
-
-/// Stirling-series error δ(n) = ln n! − (n + ½) ln n + n − ½ ln 2π, for n ≤ 30, computed
-/// with 50-digit decimal arithmetic (an independent script; the values are exact to the
-/// shown digits).
-#[allow(clippy::excessive_precision)]
-const STIRLERR: [f64; 31] = [
-    0.0, // unused (n = 0 is handled separately)
-    8.106_146_679_532_726e-2,
-    4.134_069_595_540_929e-2,
-    2.767_792_568_499_834e-2,
-    2.079_067_210_376_509e-2,
-    1.664_469_118_982_119e-2,
-    1.387_612_882_307_075e-2,
-    1.189_670_994_589_177e-2,
-    1.041_126_526_197_21e-2,
-    9.255_462_182_712_733e-3,
-    8.330_563_433_362_871e-3,
-    7.573_675_487_951_841e-3,
-    6.942_840_107_209_53e-3,
-    6.408_994_188_004_207e-3,
-    5.951_370_112_758_848e-3,
-    5.554_733_551_962_801e-3,
-    5.207_655_919_609_64e-3,
-    4.901_395_948_434_738e-3,
-    4.629_153_749_334_029e-3,
-    4.385_560_249_232_324e-3,
-    4.166_319_691_996_922e-3,
-    3.967_954_218_640_86e-3,
-    3.787_618_068_444_435e-3,
-    3.622_960_224_683_095e-3,
-    3.472_021_382_978_767e-3,
-    3.333_155_636_728_093e-3,
-    3.204_970_228_055_038e-3,
-    3.086_278_682_608_777e-3,
-    2.976_063_983_550_409e-3,
-    2.873_449_362_352_466e-3,
-    2.777_674_929_752_694e-3,
-];
-
-/// δ(n) = ln n! − (n + ½) ln n + n − ½ ln 2π for integer n ≥ 1: a table up to 30, the
-/// asymptotic series (five terms, truncation error < 1e-22 for n > 30) above.
-pub(crate) fn stirlerr(n: u64) -> f64 {
-    if n <= 30 {
-        return STIRLERR[n as usize];
-    }
-    stirlerr_series(n as f64)
-}
-
-/// Smallest argument at which δ is taken from its series for a non-integer argument (the
-/// fast path of the Birnbaum–Tingey sum; error < 1e-17 there, see [`stirlerr_series`]).
-const SERIES_MIN: f64 = 20.0;
-
-/// δ(x) for real x ≥ 1: the series from [`SERIES_MIN`] on, below it the recurrence
-/// δ(y) = δ(y + 1) + (y + ½) ln(1 + 1/y) − 1 up to there (absolute error ≲ 5e-15, each
-/// step losing up to an ulp of 1; used only where the terms are negligible).
-fn stirlerr_real(x: f64) -> f64 {
-    let mut y = x;
-    let mut s = 0.0;
-    while y < SERIES_MIN {
-        s += (y + 0.5) * (1.0 / y).ln_1p() - 1.0;
-        y += 1.0;
-    }
-    s + stirlerr_series(y)
-}
-
-/// δ(x) = ln Γ(x + 1) − (x + ½) ln x + x − ½ ln 2π for real x ≥ [`SERIES_MIN`]: five terms
-/// of the Stirling series 1/(12x) − 1/(360x³) + 1/(1260x⁵) − 1/(1680x⁷) + 1/(1188x⁹). For
-/// real x > 0 the error has the sign of, and is smaller than, the first omitted term
-/// 691/(360360 x¹¹): below 9.4e-18 at x = 20 and 1.1e-19 at x = 30.
-fn stirlerr_series(x: f64) -> f64 {
-    let r = 1.0 / x;
-    let r2 = r * r;
-    r * (1.0 / 12.0 - r2 * (1.0 / 360.0 - r2 * (1.0 / 1260.0 - r2 * (1.0 / 1680.0 - r2 / 1188.0))))
-}
-
-/// Loader's deviance term bd0(x, m) = x ln(x/m) + m − x ≥ 0, accurate to a few ulp even
-/// when x ≈ m (series in v = (x − m)/(x + m)).
-pub(crate) fn bd0(x: f64, m: f64) -> f64 {
-    bd0_diff(x, m, x - m)
-}
-
-/// [`bd0`] given diff = x − m separately, so that it keeps its relative accuracy when m is
-/// x plus a small offset rounded to the ulp of x (as m = j + n·d is for the
-/// Birnbaum–Tingey terms: at j ~ 10^6 that rounding alone cost 1e-13 in bd0).
-fn bd0_diff(x: f64, m: f64, diff: f64) -> f64 {
-    if x == 0.0 {
-        return m;
-    }
-    if m <= 0.0 {
-        return f64::INFINITY;
-    }
-    if diff.abs() < 0.1 * (x + m) {
-        let v = diff / (x + m);
-        let v2 = v * v;
-        let mut s = diff * v;
-        let mut ej = 2.0 * x * v;
-        let mut j = 1.0;
-        loop {
-            ej *= v2;
-            let s1 = s + ej / (2.0 * j + 1.0);
-            if s1 == s {
-                return s;
-            }
-            s = s1;
-            j += 1.0;
-        }
-    }
-    x * (x / m).ln() - diff
-}
-
-/// ln n! (Stirling with the exact small-n table), relative accuracy ~1e-16.
-pub fn ln_factorial(n: u64) -> f64 {
-    if n < 2 {
-        return 0.0;
-    }
-    let x = n as f64;
-    stirlerr(n) + (x + 0.5) * x.ln() - x + LN_SQRT_2PI_NEXT_DOWN
-}
-
-/// ln(n!/n^n), without the cancellation of ln n! against n ln n:
-/// δ(n) + ½ ln(2πn) − n.
-pub(crate) fn ln_factorial_over_power(n: u64) -> f64 {
-    let x = n as f64;
-    if n <= 18 {
-        // n! is exact in f64 up to 18!, and the cancellation is mild; exactly 0 at n = 1.
-        let f: f64 = (1..=n).map(|i| i as f64).product();
-        return f.ln() - x * x.ln();
-    }
-    stirlerr(n) + 0.5 * x.ln() + LN_SQRT_2PI_NEXT_DOWN - x
-}
-
-/// ln of the Poisson probability P(N = x) for N ~ Poisson(lambda), in Loader's form.
-pub(crate) fn ln_dpois(x: u64, lambda: f64) -> f64 {
-    if x == 0 {
-        return -lambda;
-    }
-    let xf = x as f64;
-    -stirlerr(x) - bd0(xf, lambda) - 0.5 * xf.ln() - LN_SQRT_2PI_NEXT_DOWN
-}
-
-/// ln(1 − e^x) for x ≤ 0, accurate on both sides of −ln 2.
-pub(crate) fn ln_one_minus_exp(x: f64) -> f64 {
-    if x > -std::f64::consts::LN_2 {
-        (-x.exp_m1()).ln()
-    } else {
-        (-x.exp()).ln_1p()
-    }
-}
-
-/// `n·d` as an unevaluated sum hi + lo (exact: the low part comes from a fused
-/// multiply-add), so that n − j − n·d and 2n·d − 1 keep their digits near the support edges.
-pub(crate) fn nd_exact(n: u64, d: f64) -> (f64, f64) {
-    let nf = n as f64;
-    let hi = nf * d;
-    let lo = nf.mul_add(d, -hi);
-    (hi, lo)
-}
 
 pub(crate) fn check(n: u64, d: f64, what: &str) -> Result<()> {
     if n == 0 {
@@ -542,7 +386,8 @@ pub fn asymptotic_sf(n: u64, d: f64) -> Result<f64> {
 /// The fast path of [`ln_sf_bt`]: the sum of the Birnbaum–Tingey terms as an integral,
 /// by the trapezoid rule in the variable s = logit(u), u = (n·d + j)/n.
 mod trapezoid {
-    use super::{LN_SQRT_2PI_NEXT_DOWN, SERIES_MIN, bd0_diff, nd_exact, stirlerr, stirlerr_real};
+    use crate::stats::consts::LN_SQRT_2PI_NEXT_DOWN;
+    use crate::stats::kernels::{STIRLERR_SERIES_MIN, bd0_diff, nd_exact, stirlerr, stirlerr_real};
 
     /// Largest curvature |d² ln term/dj²| allowed at the outermost nodes that carry weight
     /// (ln G within `cut` of the peak): there the terms vary on a scale of ≥ 1/√0.1 ≈ 3
@@ -630,10 +475,12 @@ mod trapezoid {
         }
 
         /// Whether a node that carries weight is where the integer sum equals the
-        /// integral: δ by its series (j, n − j ≥ [`SERIES_MIN`]) and the terms smooth on
+        /// integral: δ by its series (j, n − j ≥ [`STIRLERR_SERIES_MIN`]) and the terms smooth on
         /// the unit scale (|d² ln term/dj²| ≤ [`CURV_MAX`]).
         fn smooth(&self, nd: &Node) -> bool {
-            nd.j >= SERIES_MIN && nd.x >= SERIES_MIN && self.lj_derivs(nd).1.abs() <= CURV_MAX
+            nd.j >= STIRLERR_SERIES_MIN
+                && nd.x >= STIRLERR_SERIES_MIN
+                && self.lj_derivs(nd).1.abs() <= CURV_MAX
         }
 
         /// ln G(s) = ln term(j) + ln(dj/ds), in Loader's form as in the exact sum.
@@ -808,34 +655,6 @@ mod tests {
             assert!((sf(1, d).unwrap() - (1.0 - d)).abs() < 1e-15);
             assert!((cdf(1, d).unwrap() - d).abs() < 1e-15);
         }
-    }
-
-    #[test]
-    fn stirlerr_matches_series_at_the_seam() {
-        // The series at n = 30 against the table entry (50-digit value).
-        let x = 30.0f64;
-        let r = 1.0 / x;
-        let r2 = r * r;
-        let s = r
-            * (1.0 / 12.0
-                - r2 * (1.0 / 360.0 - r2 * (1.0 / 1260.0 - r2 * (1.0 / 1680.0 - r2 / 1188.0))));
-        assert!((s - STIRLERR[30]).abs() < 1e-18);
-    }
-
-    #[test]
-    fn ln_factorial_small() {
-        // ln 10! = ln 3628800.
-        assert!((ln_factorial(10) - 3_628_800f64.ln()).abs() < 1e-14);
-        assert_eq!(ln_factorial(0), 0.0);
-    }
-
-    #[test]
-    fn bd0_near_equal() {
-        // bd0(x, x(1+e)) ≈ x e²/2 for small e.
-        let x = 1e6;
-        let e = 1e-9;
-        let b = bd0(x, x * (1.0 + e));
-        assert!((b / (x * e * e / 2.0) - 1.0).abs() < 1e-6);
     }
 }
 
@@ -1033,27 +852,6 @@ mod fast_path_tests {
                 "{a} {b}"
             );
         }
-    }
-
-    /// The real-argument δ: at integers it meets the 50-digit table; at half-integers
-    /// x = k − ½ it meets δ from Γ(k + ½) = (2k)!·√π / (4^k·k!) (products exact to an
-    /// ulp for k ≤ 10); and the recurrence from 19.5 meets the series taken directly there
-    /// (whose own error is < 2e-17).
-    #[test]
-    fn stirlerr_real_matches() {
-        for n in [1u64, 2, 7, 19, 20, 25, 30] {
-            assert!((stirlerr_real(n as f64) - stirlerr(n)).abs() < 5e-15, "{n}");
-        }
-        for k in 1..=10u32 {
-            let fact = |m: u32| (1..=m).map(f64::from).product::<f64>();
-            let x = f64::from(k) - 0.5;
-            let ln_gamma = fact(2 * k).ln() + 0.5 * std::f64::consts::PI.ln()
-                - f64::from(k) * 4f64.ln()
-                - fact(k).ln();
-            let delta = ln_gamma - (x + 0.5) * x.ln() + x - LN_SQRT_2PI_NEXT_DOWN;
-            assert!((stirlerr_real(x) - delta).abs() < 1e-14, "x={x}");
-        }
-        assert!((stirlerr_real(19.5) - stirlerr_series(19.5)).abs() < 5e-16);
     }
 }
 

@@ -43,6 +43,9 @@
 use crate::stats::consts::{EULER_GAMMA, LN_SQRT_2PI};
 use std::f64::consts::{FRAC_2_SQRT_PI, PI};
 
+// Kept at its old path for existing callers; the kernel lives in `kernels`.
+pub use crate::stats::kernels::ln_one_minus_exp;
+
 /// Relative tolerance at which series and continued fractions stop.
 const TOL: f64 = 1e-17;
 
@@ -497,16 +500,6 @@ pub fn log1pmx(x: f64) -> f64 {
         -x * v + 2.0 * v * v2 * sum
     } else {
         x.ln_1p() - x
-    }
-}
-
-/// `ln(1 − e^l)` for l ≤ 0, accurate in both regimes (`ln(−expm1 l)` near 0, `ln_1p(−e^l)`
-/// below −ln 2); the logarithm of the complement of a probability given by its logarithm.
-pub fn ln_one_minus_exp(l: f64) -> f64 {
-    if l > -std::f64::consts::LN_2 {
-        (-l.exp_m1()).ln()
-    } else {
-        (-l.exp()).ln_1p()
     }
 }
 
