@@ -30,7 +30,7 @@
 
 use crate::error::{Error, Result};
 use crate::stats::PValue;
-use crate::stats::kernels::ln_one_minus_exp;
+use crate::stats::kernels::{bd0_diff, ln_one_minus_exp};
 use crate::stats::special::{ln_gamma_pq, stirling_error};
 use std::f64::consts::PI;
 
@@ -120,32 +120,6 @@ fn check_binomial(n: u64, p: f64) -> Result<()> {
     Ok(())
 }
 
-/// Loader's deviance `bd0(x, m) = x ln(x/m) + m − x ≥ 0`, given `d = x − m` accurately.
-fn bd0(x: f64, m: f64, d: f64) -> f64 {
-    if x == 0.0 {
-        return m;
-    }
-    if d.abs() < 0.1 * (x + m) {
-        let v = d / (x + m);
-        let v2 = v * v;
-        let mut s = 0.0;
-        let mut vj = v * v2;
-        let mut j = 1.0;
-        loop {
-            let term = vj / (2.0 * j + 1.0);
-            s += term;
-            if term.abs() <= 1e-17 * s.abs() || j > 100.0 {
-                break;
-            }
-            vj *= v2;
-            j += 1.0;
-        }
-        d * v + 2.0 * x * s
-    } else {
-        x * (x / m).ln() - d
-    }
-}
-
 /// ln P(K = k) for K ~ Binomial(n, p), 0 < p < 1 (Loader's saddle-point form).
 fn binomial_ln_pmf(n: u64, p: f64, k: u64) -> f64 {
     let (nf, kf) = (n as f64, k as f64);
@@ -161,7 +135,11 @@ fn binomial_ln_pmf(n: u64, p: f64, k: u64) -> f64 {
     let d = (kf - np) - np_lo; // k − np
     let nq = nf - np - np_lo;
     let mf = (n - k) as f64;
-    stirling_error(nf) - stirling_error(kf) - stirling_error(mf) - bd0(kf, np, d) - bd0(mf, nq, -d)
+    stirling_error(nf)
+        - stirling_error(kf)
+        - stirling_error(mf)
+        - bd0_diff(kf, np, d)
+        - bd0_diff(mf, nq, -d)
         + 0.5 * (nf / (2.0 * PI * kf * mf)).ln()
 }
 

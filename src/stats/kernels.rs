@@ -8,8 +8,9 @@
 //! square root, so that no large logarithms (n ln n against ln n!) cancel: its error is a
 //! few ulp of the (small) result's logarithm rather than of n ln n.
 //!
-//! Everything here is bit for bit what the callers used before these kernels were shared
-//! (the same operations in the same order), so moving them changed no result.
+//! The operations (and their order) are those the Kolmogorov–Smirnov code of `smirnov`,
+//! `ks` and `ks_perron` was measured with; the binomial pmf of `discrete` uses the same
+//! [`bd0_diff`].
 
 use crate::stats::consts::LN_SQRT_2PI_NEXT_DOWN;
 
