@@ -10,7 +10,7 @@
 //!
 //! The operations (and their order) are those the Kolmogorov–Smirnov code of `smirnov`,
 //! `ks` and `ks_perron` was measured with; the binomial pmf of `discrete` uses the same
-//! [`bd0_diff`].
+//! `bd0_diff`.
 
 use crate::stats::consts::LN_SQRT_2PI_NEXT_DOWN;
 
