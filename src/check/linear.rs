@@ -66,7 +66,7 @@ use super::params::CheckParams;
 use crate::generator::BATCH;
 use crate::generator::draw::stream_words;
 use crate::outcome::{Outcome, Statistic, Verdict};
-use crate::stats::special::ln_one_minus_exp;
+use crate::stats::kernels::ln_one_minus_exp;
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
 use std::collections::BTreeMap;

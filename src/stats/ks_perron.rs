@@ -68,7 +68,8 @@
 //! [`ln_cdf`] returns `None` unless n·d ≥ 1, d < ½, x = √n·d ≤ [`X_MAX`] and m ≤
 //! [`M_MAX`], or if an iteration fails its checks (not seen in the sweeps).
 
-use crate::stats::smirnov::{ln_dpois, ln_one_minus_exp, nd_exact};
+use crate::stats::consts::E_LO;
+use crate::stats::kernels::{ln_dpois, ln_one_minus_exp, nd_exact};
 use std::f64::consts::PI;
 
 /// Largest x = √n·d accepted: up to here four modes leave the fifth below 1e-20, and the
@@ -192,11 +193,10 @@ impl Dd {
     }
 }
 
-/// e = exp(1) as a double-double: hi is the rounded f64, lo = e − hi from 60-digit decimal
-/// arithmetic (an independent script).
+/// e = exp(1) as a double-double: hi is the rounded f64, lo = e − hi correctly rounded.
 const E_DD: Dd = Dd {
     hi: std::f64::consts::E,
-    lo: 1.445_646_891_729_250_2e-16,
+    lo: E_LO,
 };
 
 /// One Dot2 step: s + c += x·v exactly enough (x in double-double, v in double).
@@ -909,7 +909,7 @@ mod tests {
     fn nd_equal_one() {
         let n = 1024u64;
         let got = ln_cdf(n, 1.0 / n as f64).unwrap();
-        let want = crate::stats::smirnov::ln_factorial_over_power(n);
+        let want = crate::stats::kernels::ln_factorial_over_power(n);
         assert!((got - want).abs() <= TOL_DURBIN, "{got} vs {want}");
     }
 
