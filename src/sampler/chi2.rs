@@ -5,7 +5,7 @@
 //! samples where the pdf is zero, and a pdf that does not integrate to 1.
 //!
 //! **Statistic**: the points are binned in the domain's chart with constant Jacobian
-//! ([`super::Domain`]: (z, φ) on spheres, (r², φ) on the disk, (s², w) on a triangle), on a
+//! ([`super::domain::Domain`]: (z, φ) on spheres, (r², φ) on the disk, (s², w) on a triangle), on a
 //! grid of n_a × n_b cells. The b edges are uniform; the a edges are put at equal-probability
 //! points of the pdf's own a-marginal (bracketed among 256 strips, then bisected), so a peaked
 //! lobe (Phong, GGX) is resolved as well as a flat one. The expected count of a cell is
@@ -36,7 +36,7 @@
 //! application of the chi square test*; the Mitsuba/`warptest` practice of binning warps in
 //! (cos θ, φ) with numerically integrated expected counts.
 
-use super::{Domain, Point};
+use super::domain::{Domain, Point};
 use crate::stats::{PValue, chi2};
 use crate::{Error, Result};
 use serde::Serialize;

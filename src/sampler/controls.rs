@@ -7,8 +7,9 @@
 //! | `control-reused-u` | φ = 2πu₁ instead of 2πu₂ | the chi-square on (cos θ, φ): every point lies on one curve. Each marginal is exact, so the KS check cannot see it, by design |
 //! | `control-uniform-as-cosine` | samples the uniform hemisphere, claims cos θ/π | both: F(z) = z² at uniform z gives D = ¼ |
 
+use super::core::{Kind, MarginalInfo, Sampler};
+use super::domain::{Domain, Point};
 use super::warps::{Phong, claims_law, direction};
-use super::{Domain, Kind, MarginalInfo, Point, Sampler};
 
 /// The Phong lobe cos^k θ claiming to be the cosine lobe (`control-cosine-exp1.02` for
 /// k = 1.02).

@@ -38,8 +38,9 @@
 //! 1e-6, so a correct warp fails a run (two tests, two tails each) with probability below
 //! 4e-6; a seed is fixed, so a given test either always passes or always fails.
 
+use super::core::{Kind, MarginalInfo, Sampler};
+use super::domain::{Domain, Point};
 use super::run::{Collector, SamplerRun, stream_points};
-use super::{Domain, Kind, MarginalInfo, Point, Sampler};
 use crate::check::Verdict;
 use crate::generator::{GeneratorSpec, Seed};
 use crate::stats::Bands;

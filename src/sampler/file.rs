@@ -20,7 +20,7 @@
 //! pdf's support (z < 0 for a hemisphere pdf) is not an input error: it makes the chi-square
 //! fail, since the claimed pdf cannot produce it. Directions are renormalized to unit length.
 
-use super::{Domain, MANIFOLD_TOLERANCE, Point};
+use super::domain::{Domain, MANIFOLD_TOLERANCE, Point};
 use crate::{Error, Result};
 
 /// Which columns a sample file has.

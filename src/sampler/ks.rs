@@ -23,7 +23,7 @@
 //! **Reference**: Marsaglia, Tsang & Wang (2003), *Evaluating Kolmogorov's distribution*;
 //! Simard & L'Ecuyer (2011), *Computing the two-sided Kolmogorov–Smirnov distribution*.
 
-use super::MarginalInfo;
+use super::core::MarginalInfo;
 use crate::Result;
 use crate::stats::{PValue, ecdf, ks, pvalue::sidak};
 use serde::Serialize;

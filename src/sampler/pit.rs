@@ -21,7 +21,8 @@
 //! the stream correlated by construction: the PIT stream tests independence as well as
 //! uniformity.
 
-use super::{Point, Sampler};
+use super::core::Sampler;
+use super::domain::Point;
 use crate::generator::{BATCH, Generator, UniformMap};
 
 const TWO_POW_53: f64 = (1u64 << 53) as f64;

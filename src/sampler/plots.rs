@@ -8,8 +8,8 @@
 //!   and the standardized residual (O − E)/√E; cells are drawn by rank along the chart's
 //!   first axis (its edges are at equal pdf mass).
 
-use super::Sampler;
 use super::chi2::Chi2Result;
+use super::core::Sampler;
 use super::ks::KsResult;
 use crate::stats::kolmogorov;
 use plotters::prelude::*;
@@ -332,10 +332,10 @@ pub fn chi2_svg(c: &Chi2Result, title: &str, axes: (&str, &str)) -> crate::Resul
 }
 
 /// Axis labels of a domain's chart.
-pub fn chart_axes(domain: &super::Domain) -> (&'static str, &'static str) {
+pub fn chart_axes(domain: &super::domain::Domain) -> (&'static str, &'static str) {
     match domain {
-        super::Domain::Sphere { .. } => ("z cells, equal pdf mass (z increasing)", "φ/2π"),
-        super::Domain::Disk => ("r² cells, equal pdf mass (r increasing)", "φ/2π"),
-        super::Domain::Triangle { .. } => ("s² cells, equal pdf mass", "w = γ/(β + γ)"),
+        super::domain::Domain::Sphere { .. } => ("z cells, equal pdf mass (z increasing)", "φ/2π"),
+        super::domain::Domain::Disk => ("r² cells, equal pdf mass (r increasing)", "φ/2π"),
+        super::domain::Domain::Triangle { .. } => ("s² cells, equal pdf mass", "w = γ/(β + γ)"),
     }
 }

@@ -7,7 +7,8 @@
 //! sin θ from u₁ directly (cos θ = √(1 − u₁), sin θ = √u₁): the same map, without the
 //! rounding of acos followed by cos.
 
-use super::{Domain, Kind, MarginalInfo, Point, Sampler, azimuth_fraction};
+use super::core::{Kind, MarginalInfo, Sampler};
+use super::domain::{Domain, Point, azimuth_fraction};
 use crate::{Error, Result};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 

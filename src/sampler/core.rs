@@ -1,0 +1,110 @@
+//! The [`Sampler`] trait: a warp together with what it claims (its pdf, domain and marginal
+//! CDFs), and the small types its methods speak in. Kept apart from the built-ins and their
+//! registry so that the warps and the registry both depend on it, and it on neither.
+
+use super::domain::{Domain, Point};
+use serde::Serialize;
+
+/// One marginal a sampler knows the exact CDF of.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MarginalInfo {
+    /// The variable, e.g. `cos θ`.
+    pub name: String,
+    /// Its CDF, e.g. `F(cos θ) = cos²θ`.
+    pub cdf: String,
+}
+
+impl MarginalInfo {
+    /// A marginal named `name` with CDF `cdf` (both for reports).
+    pub fn new(name: impl Into<String>, cdf: impl Into<String>) -> Self {
+        MarginalInfo {
+            name: name.into(),
+            cdf: cdf.into(),
+        }
+    }
+}
+
+/// Whether a built-in is a correct warp or a deliberately wrong control.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// A correct warp: its samples follow its pdf.
+    Warp,
+    /// A known-bad control: its samples do not follow the pdf it claims.
+    Control,
+}
+
+/// A Monte Carlo warp: uniforms in, points out, with the pdf and marginal CDFs it claims.
+///
+/// The batch methods have default implementations that call the per-point ones; since a
+/// default method is compiled for each implementing type, one dynamic call per batch is all
+/// a `Box<dyn Sampler>` costs.
+pub trait Sampler: Send + Sync {
+    /// The canonical spec (`phong:exponent=20`).
+    fn name(&self) -> String;
+
+    /// Warp or control.
+    fn kind(&self) -> Kind {
+        Kind::Warp
+    }
+
+    /// Uniforms consumed per point.
+    fn dimension(&self) -> usize {
+        2
+    }
+
+    /// The domain and its measure.
+    fn domain(&self) -> Domain;
+
+    /// The point for `u` (length [`Sampler::dimension`], values in [0, 1)).
+    fn sample(&self, u: &[f64]) -> Point;
+
+    /// The claimed pdf at `p` with respect to the domain's measure (0 outside its support).
+    fn pdf(&self, p: &Point) -> f64;
+
+    /// The marginals whose exact CDFs are known, in the order [`Sampler::pit`] writes them.
+    fn marginals(&self) -> Vec<MarginalInfo>;
+
+    /// The probability integral transform of each marginal at `p`: F_i(x_i(p)) in [0, 1],
+    /// written to `out` (length = number of marginals).
+    fn pit(&self, p: &Point, out: &mut [f64]);
+
+    /// The quantile of marginal `i` (its variable's value where F_i = q), for plots; `None`
+    /// when unknown (plots are then drawn against F_i itself).
+    fn marginal_quantile(&self, _i: usize, _q: f64) -> Option<f64> {
+        None
+    }
+
+    /// The uniforms that give `p`, where the warp has an inverse.
+    fn inverse(&self, _p: &Point) -> Option<Vec<f64>> {
+        None
+    }
+
+    /// Warp a batch: `u` holds `out.len()` consecutive groups of [`Sampler::dimension`]
+    /// uniforms.
+    fn sample_batch(&self, u: &[f64], out: &mut [Point]) {
+        let d = self.dimension();
+        for (o, chunk) in out.iter_mut().zip(u.chunks_exact(d)) {
+            *o = self.sample(chunk);
+        }
+    }
+
+    /// The PIT values of a batch: `cols[i][k]` gets marginal i of point k (each column is
+    /// extended by `pts.len()` values).
+    fn pit_batch(&self, pts: &[Point], cols: &mut [Vec<f64>]) {
+        let m = cols.len();
+        let mut buf = [0.0f64; 8];
+        for p in pts {
+            self.pit(p, &mut buf[..m]);
+            for (c, &v) in cols.iter_mut().zip(&buf[..m]) {
+                c.push(v);
+            }
+        }
+    }
+}
+
+impl std::fmt::Debug for dyn Sampler {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Sampler({})", self.name())
+    }
+}
