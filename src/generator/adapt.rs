@@ -13,7 +13,8 @@
 //! let _word = g.next_word().unwrap();
 //! ```
 
-use super::{Generator, UniformMap};
+use super::core::Generator;
+use super::uniform::UniformMap;
 use rand_core::{Rng, SeedableRng};
 
 /// Which `rand_core` method produces a word.

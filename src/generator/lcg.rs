@@ -7,104 +7,16 @@
 //! other modulus (a 128-bit remainder). The word output is the new state, as TestU01 does,
 //! and the uniform is x/m.
 
-use super::{CycleSearch, Generator, UniformMap, cycle};
+pub mod params;
+
+pub use params::{LcgParams, TWO_POW_64, pretty_modulus};
+
+use super::core::Generator;
+use super::cycle::{self, CycleSearch};
+use super::uniform::UniformMap;
 use crate::theory::gcd;
-use crate::{Error, Result};
-use serde::{Deserialize, Serialize};
-
-/// The structure of an LCG: x ← (a·x + c) mod m, with 2 ≤ m ≤ 2^64, a < m, c < m.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct LcgParams {
-    /// The modulus, 2 ≤ m ≤ 2^64.
-    pub m: u128,
-    /// The multiplier, 0 < a < m.
-    pub a: u64,
-    /// The increment, c < m (0 for a multiplicative generator).
-    pub c: u64,
-}
-
-/// 2^64 as a modulus.
-pub const TWO_POW_64: u128 = 1 << 64;
 
 impl LcgParams {
-    /// Validate and build; `what` names the input in error messages (e.g. `lcg`).
-    pub fn new(m: u128, a: u128, c: u128, what: &str) -> Result<Self> {
-        if !(2..=TWO_POW_64).contains(&m) {
-            return Err(Error::invalid(
-                format!("{what}: m"),
-                format!("the modulus must be in 2..=2^64, got {m}"),
-            ));
-        }
-        if a == 0 || a >= m {
-            return Err(Error::invalid(
-                format!("{what}: a"),
-                format!("the multiplier must be in 1..m (m = {m}), got {a}"),
-            ));
-        }
-        if c >= m {
-            return Err(Error::invalid(
-                format!("{what}: c"),
-                format!("the increment must be below m = {m}, got {c}"),
-            ));
-        }
-        Ok(LcgParams {
-            m,
-            a: a as u64,
-            c: c as u64,
-        })
-    }
-
-    /// The smallest and largest word the generator can output: 1..m−1 for a multiplicative
-    /// generator (0 is its fixed point), 0..m−1 otherwise.
-    pub fn word_range(&self) -> (u64, u64) {
-        let lo = if self.c == 0 { 1 } else { 0 };
-        (lo, (self.m - 1) as u64)
-    }
-
-    /// Bits needed for the largest word (31 for MINSTD and RANDU).
-    pub fn bits(&self) -> u32 {
-        128 - (self.m - 1).leading_zeros()
-    }
-
-    /// Check that `seed` is a valid starting state: below m, and nonzero for a multiplicative
-    /// generator (0 is a fixed point: every output would be 0).
-    pub fn check_seed(&self, seed: u64, what: &str) -> Result<u64> {
-        if seed as u128 >= self.m {
-            return Err(Error::invalid(
-                format!("{what}: seed"),
-                format!("must be below the modulus {}, got {seed}", self.m),
-            ));
-        }
-        if self.c == 0 && seed == 0 {
-            return Err(Error::invalid(
-                format!("{what}: seed"),
-                "0 is the fixed point of a multiplicative LCG (c = 0): use a seed in 1..m",
-            ));
-        }
-        Ok(seed)
-    }
-
-    /// Map an arbitrary 64-bit value (a derived per-check seed) to a good starting state:
-    /// uniform over 0..m for c ≠ 0; for c = 0 over 1..m, moved up to the next value coprime
-    /// to m so that the stream runs on a longest orbit (an even seed of RANDU would halve the
-    /// period, and worse).
-    pub fn reduce_seed(&self, h: u64) -> u64 {
-        if self.c != 0 {
-            return (h as u128 % self.m) as u64;
-        }
-        let span = self.m - 1;
-        let mut s = 1 + (h as u128 % span);
-        while gcd(s, self.m) != 1 {
-            s = if s + 1 >= self.m { 1 } else { s + 1 };
-        }
-        s as u64
-    }
-
-    /// The canonical spec `lcg:m=…,a=…,c=…` (powers of two written as `2^k`, `2^k-1`, …).
-    pub fn spec(&self) -> String {
-        format!("lcg:m={},a={},c={}", pretty_modulus(self.m), self.a, self.c)
-    }
-
     /// Build the generator with the fastest exact reduction for this modulus.
     pub fn build(&self, seed: u64, name: String) -> Box<dyn Generator> {
         let m = self.m;
@@ -122,20 +34,6 @@ impl LcgParams {
             Box::new(Lcg::new(*self, seed, name, General(m as u64)))
         }
     }
-}
-
-/// Writes 2^k and 2^k ± small as such, everything else in decimal.
-pub fn pretty_modulus(m: u128) -> String {
-    for k in 2..=64u32 {
-        let p = 1u128 << k;
-        if m == p {
-            return format!("2^{k}");
-        }
-        if m < p && p - m < 1 << 10 {
-            return format!("2^{k}-{}", p - m);
-        }
-    }
-    m.to_string()
 }
 
 impl Pow2 {

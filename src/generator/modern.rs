@@ -2,8 +2,8 @@
 //! (O'Neill 2014; `rand_pcg`), xoshiro256++ and SplitMix64 (Blackman & Vigna 2018;
 //! `rand_xoshiro`). Good generators that a correct battery must pass.
 
-use super::Generator;
 use super::adapt::{RandCore, seeded};
+use super::core::Generator;
 
 /// The stream (increment selector) PCG32 uses when none is given: the PCG reference
 /// library's default increment 1442695040888963407 is 2·stream + 1 for this stream.

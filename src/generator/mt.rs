@@ -6,7 +6,8 @@
 //! and its bits satisfy a linear recurrence of order 19937 (so it fails linear-complexity
 //! and binary-rank tests: a known finding, not a harness bug).
 
-use super::{Generator, UniformMap};
+use super::core::Generator;
+use super::uniform::UniformMap;
 
 /// MT19937 with 32-bit words.
 pub struct Mt19937 {
@@ -41,7 +42,7 @@ impl Generator for Mt19937 {
     fn uniform_map(&self) -> UniformMap {
         UniformMap::TopBits { bits: 32 }
     }
-    super::infinite_batches!();
+    super::core::infinite_batches!();
 }
 
 /// MT19937-64 with 64-bit words.
@@ -77,5 +78,5 @@ impl Generator for Mt19937_64 {
     fn uniform_map(&self) -> UniformMap {
         UniformMap::TopBits { bits: 64 }
     }
-    super::infinite_batches!();
+    super::core::infinite_batches!();
 }

@@ -18,6 +18,7 @@
 //! before it, any generator spec after it, whose seed seeds the stream.
 
 use super::lcg::{LcgParams, pretty_modulus};
+use super::seed::Seed;
 use super::stream::{Format, Source, StreamGenerator};
 use super::{Generator, modern, mt};
 use crate::{Error, Result};
@@ -97,16 +98,6 @@ pub const BUILT_INS: &[BuiltIn] = &[
 /// Deepest nesting of `pit:` drivers accepted (a warp driven by another warp's PIT stream
 /// is a meaningful test; a thousand of them is a typo, and would recurse as deep).
 const MAX_PIT_DEPTH: usize = 8;
-
-/// How a generator is seeded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Seed {
-    /// Exactly this seed, validated (an LCG seed must be below m, and nonzero when c = 0).
-    Exact(u64),
-    /// A derived 64-bit value (e.g. from the run seed and a check id), mapped into the
-    /// generator's valid seeds (see [`LcgParams::reduce_seed`]).
-    Derived(u64),
-}
 
 /// A parsed generator spec.
 #[derive(Debug, Clone, PartialEq, Eq)]

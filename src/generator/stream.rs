@@ -14,7 +14,8 @@
 //! word is read ahead, so a missing file, an empty stream or a command that fails at once is
 //! reported before any check starts.
 
-use super::{Generator, UniformMap};
+use super::core::Generator;
+use super::uniform::UniformMap;
 use crate::{Error, Result};
 use std::io::{BufRead, BufReader, Read};
 use std::path::PathBuf;

@@ -1,6 +1,6 @@
 //! The built-in samplers, one row each ([`SAMPLERS`]): name, kind, description, parameters
 //! and constructor, and the spec grammar `name[:key=value,…]` that picks one. Adding a warp
-//! is its implementation (in [`warps`](super::warps) or [`controls`](super::controls)) and a
+//! is its implementation (in [`warps`](super::warps) or [`controls`]) and a
 //! row here; listings, name suggestions and the parser read the rows.
 
 use super::controls;

@@ -1,0 +1,167 @@
+//! The [`Generator`] trait that every generator under test implements, its batch size, and
+//! the macro that gives infinite generators inlined batch methods. Kept apart from the
+//! implementations and the registry so that they depend on it, and it on none of them.
+
+use super::cycle::{self, CycleSearch};
+use super::lcg::params::LcgParams;
+use super::uniform::UniformMap;
+
+/// Words per batch in the default `fill_*` helpers and in checks that stream.
+pub const BATCH: usize = 4096;
+
+/// A random number generator under test.
+///
+/// Implementors hold all their state; checks are transforms over the words. Only
+/// [`next_word`](Self::next_word) and the descriptive methods are required; override
+/// [`fill_words`](Self::fill_words) when a batch can be produced faster than word by word.
+pub trait Generator: Send {
+    /// The generator's canonical spec (e.g. `minstd`, `lcg:m=…,a=…,c=…`, `file:x.bin,u32le`).
+    fn name(&self) -> String;
+
+    /// Output width in bits: every word is < 2^bits, and bits above it are not output.
+    fn bits(&self) -> u32;
+
+    /// The inclusive range of the words, (min, max).
+    fn range(&self) -> (u64, u64);
+
+    /// How words become uniforms.
+    fn uniform_map(&self) -> UniformMap;
+
+    /// The next word, or `None` when a finite stream has ended (or failed: see
+    /// [`take_error`](Self::take_error)). Built-in generators never end.
+    fn next_word(&mut self) -> Option<u64>;
+
+    /// Fill `out` with words; returns how many were written (fewer only at the end of a
+    /// finite stream).
+    fn fill_words(&mut self, out: &mut [u64]) -> usize {
+        for (i, slot) in out.iter_mut().enumerate() {
+            match self.next_word() {
+                Some(w) => *slot = w,
+                None => return i,
+            }
+        }
+        out.len()
+    }
+
+    /// Fill `out` with uniforms in [0, 1); returns how many were written.
+    fn fill_uniforms(&mut self, out: &mut [f64]) -> usize {
+        let map = self.uniform_map();
+        let mut words = [0u64; 256];
+        let mut done = 0;
+        while done < out.len() {
+            let want = (out.len() - done).min(words.len());
+            let got = self.fill_words(&mut words[..want]);
+            for (o, &w) in out[done..done + got].iter_mut().zip(&words[..got]) {
+                *o = map.map(w);
+            }
+            done += got;
+            if got < want {
+                break;
+            }
+        }
+        done
+    }
+
+    /// The structure of a linear congruential generator, for exact checks.
+    fn lcg_params(&self) -> Option<LcgParams> {
+        None
+    }
+
+    /// The whole state when it fits in 128 bits (LCGs, SplitMix64), for reports.
+    fn small_state(&self) -> Option<u128> {
+        None
+    }
+
+    /// Walk the generator's state from where it is now looking for a cycle (Brent's method),
+    /// without consuming this generator; `None` when the state is not small enough to
+    /// compare (MT19937, streams). See [`cycle`].
+    fn find_state_cycle(&self, _search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
+        None
+    }
+
+    /// Words consumed so far, for finite streams (built-ins may return `None`).
+    fn words_read(&self) -> Option<u64> {
+        None
+    }
+
+    /// Whether the stream is finite (a file, stdin or a command): a finite stream is never
+    /// rewound, and checks that run out of it report what they needed.
+    fn is_finite(&self) -> bool {
+        false
+    }
+
+    /// The error that ended a finite stream early, if any (taken once).
+    fn take_error(&mut self) -> Option<crate::Error> {
+        None
+    }
+}
+
+impl<G: Generator + ?Sized> Generator for Box<G> {
+    fn name(&self) -> String {
+        (**self).name()
+    }
+    fn bits(&self) -> u32 {
+        (**self).bits()
+    }
+    fn range(&self) -> (u64, u64) {
+        (**self).range()
+    }
+    fn uniform_map(&self) -> UniformMap {
+        (**self).uniform_map()
+    }
+    #[inline]
+    fn next_word(&mut self) -> Option<u64> {
+        (**self).next_word()
+    }
+    fn fill_words(&mut self, out: &mut [u64]) -> usize {
+        (**self).fill_words(out)
+    }
+    fn fill_uniforms(&mut self, out: &mut [f64]) -> usize {
+        (**self).fill_uniforms(out)
+    }
+    fn lcg_params(&self) -> Option<LcgParams> {
+        (**self).lcg_params()
+    }
+    fn small_state(&self) -> Option<u128> {
+        (**self).small_state()
+    }
+    fn find_state_cycle(&self, search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
+        (**self).find_state_cycle(search)
+    }
+    fn words_read(&self) -> Option<u64> {
+        (**self).words_read()
+    }
+    fn is_finite(&self) -> bool {
+        (**self).is_finite()
+    }
+    fn take_error(&mut self) -> Option<crate::Error> {
+        (**self).take_error()
+    }
+}
+
+/// Implements the batch methods of [`Generator`] for an infinite generator with an inherent
+/// `#[inline] fn step(&mut self) -> u64`, so the per-word work is inlined in the loop.
+macro_rules! infinite_batches {
+    () => {
+        #[inline]
+        fn next_word(&mut self) -> Option<u64> {
+            Some(self.step())
+        }
+
+        fn fill_words(&mut self, out: &mut [u64]) -> usize {
+            for slot in out.iter_mut() {
+                *slot = self.step();
+            }
+            out.len()
+        }
+
+        fn fill_uniforms(&mut self, out: &mut [f64]) -> usize {
+            let map = self.uniform_map();
+            for slot in out.iter_mut() {
+                *slot = map.map(self.step());
+            }
+            out.len()
+        }
+    };
+}
+pub(crate) use infinite_batches;
