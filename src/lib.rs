@@ -44,6 +44,7 @@ pub mod profile;
 pub mod report;
 pub mod sampler;
 pub mod scene;
+pub mod spec;
 pub mod stats;
 pub mod theory;
 

@@ -22,8 +22,8 @@ pub mod stream;
 pub mod uniform;
 
 pub use self::core::{BATCH, Generator};
+pub use crate::spec::GeneratorSpec;
 pub use cycle::CycleSearch;
 pub use lcg::{Lcg, LcgParams};
 pub use seed::Seed;
-pub use spec::GeneratorSpec;
 pub use uniform::UniformMap;
