@@ -1,4 +1,4 @@
-//! Generators under test: the [`Generator`] trait, the built-ins, and spec parsing.
+//! Generators under test: the [`Generator`] trait, the built-ins and their registry.
 //!
 //! A generator emits raw *words* of a declared width and inclusive range, and maps each word
 //! to a uniform in [0, 1) by a documented [`UniformMap`]. Checks that look at bits use the
@@ -9,13 +9,20 @@
 //!
 //! Words come in batches through [`Generator::fill_words`]: one dynamic call per batch keeps
 //! the cost of the trait object well under the cost of generating (see `benches/generators.rs`).
+//!
+//! Each built-in is one row of [`GENERATORS`] ([`registry`]): name, description, parameters,
+//! width, documented period or LCG structure, and constructor. Specs that name generators
+//! (`minstd`, `file:x.bin,u32le`, `pit:ggx@pcg32`) are parsed in [`crate::spec`], which sits
+//! above this module; `GeneratorSpec` and [`spec`]'s old paths are re-exported here.
 
 pub mod adapt;
+pub mod builtin;
 pub mod core;
 pub mod cycle;
 pub mod lcg;
 pub mod modern;
 pub mod mt;
+pub mod registry;
 pub mod seed;
 pub mod spec;
 pub mod stream;
@@ -23,7 +30,9 @@ pub mod uniform;
 
 pub use self::core::{BATCH, Generator};
 pub use crate::spec::GeneratorSpec;
+pub use builtin::{BuiltIn, BuiltInSpec, DocumentedPeriod, LcgDef, Param, ParamKind};
 pub use cycle::CycleSearch;
 pub use lcg::{Lcg, LcgParams};
+pub use registry::GENERATORS;
 pub use seed::Seed;
 pub use uniform::UniformMap;

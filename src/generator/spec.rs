@@ -2,5 +2,6 @@
 //! work: the grammar now lives in [`crate::spec`], above both the generators and the
 //! samplers (`pit:` needs the sampler registry).
 
+pub use crate::generator::builtin::DocumentedPeriod;
 pub use crate::generator::seed::Seed;
-pub use crate::spec::{BUILT_INS, BuiltIn, DocumentedPeriod, GeneratorSpec, parse_number};
+pub use crate::spec::{BUILT_INS, GeneratorSpec, Listed as BuiltIn, parse_number};

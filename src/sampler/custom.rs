@@ -42,7 +42,8 @@ use super::core::{Kind, MarginalInfo, Sampler};
 use super::domain::{Domain, Point};
 use super::run::{Collector, SamplerRun, stream_points};
 use crate::check::Verdict;
-use crate::generator::{GeneratorSpec, Seed};
+use crate::generator::seed::Seed;
+use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
 use crate::{Error, Result};
 
