@@ -224,16 +224,6 @@ pub fn minstd(seed: u64) -> Lcg<Mersenne32> {
     )
 }
 
-/// RANDU, LCG[2^31, 65539, 0], as a concrete type for direct (non-trait) use.
-pub fn randu(seed: u64) -> Lcg<Pow2> {
-    let params = LcgParams {
-        m: 1 << 31,
-        a: 65539,
-        c: 0,
-    };
-    Lcg::new(params, seed, "randu".into(), Pow2((1 << 31) - 1))
-}
-
 impl<R: Reduce> Generator for Lcg<R> {
     fn name(&self) -> String {
         self.name.clone()

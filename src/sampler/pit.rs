@@ -143,8 +143,3 @@ impl Generator for PitGenerator {
         self.inner.take_error()
     }
 }
-
-/// The number of marginals a PIT stream emits per point.
-pub fn words_per_point(sampler: &dyn Sampler) -> usize {
-    sampler.marginals().len()
-}
