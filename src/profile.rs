@@ -51,7 +51,10 @@ pub struct ProfileCheck {
     pub params: BTreeMap<String, toml::Value>,
 }
 
-/// The built-in profiles: (name, TOML text).
+/// The built-in profiles, one row each: (name, embedded TOML). The TOML holds everything
+/// else (description, seed, default generators, checks), so `rngharness list` reads the
+/// description from it rather than from a copy here; adding a profile is a TOML file and
+/// a row.
 pub const BUILT_IN: &[(&str, &str)] = &[
     ("smoke", include_str!("profiles/smoke.toml")),
     ("standard", include_str!("profiles/standard.toml")),
@@ -119,5 +122,23 @@ impl Profile {
                     .map_err(|e| Error::invalid(format!("profile `{}`", self.name), e.to_string()))
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_row_names_its_own_toml() {
+        for (name, _) in BUILT_IN {
+            let p = Profile::built_in(name).unwrap();
+            assert_eq!(p.name, *name, "the row and its TOML disagree on the name");
+            assert!(
+                !p.description.is_empty(),
+                "{name} has no description for listings"
+            );
+        }
+        assert!(BUILT_IN.iter().any(|(n, _)| *n == DEFAULT_PROFILE));
     }
 }
