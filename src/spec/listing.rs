@@ -61,3 +61,23 @@ const fn listing<const N: usize>() -> [Listed; N] {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_is_listed_once() {
+        assert_eq!(BUILT_INS.len(), GENERATORS.len() + FORMS.len());
+        for (i, b) in BUILT_INS.iter().enumerate() {
+            assert!(!b.description.is_empty(), "{}", b.name);
+            let first = BUILT_INS.iter().position(|o| o.name == b.name);
+            assert_eq!(
+                first,
+                Some(i),
+                "`{}` is listed twice: a row would be shadowed",
+                b.name
+            );
+        }
+    }
+}
