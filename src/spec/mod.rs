@@ -74,6 +74,8 @@ pub enum GeneratorSpec {
 }
 
 impl From<BuiltInSpec> for GeneratorSpec {
+    /// `BuiltIn`, except for the two names that keep variants of their own (see
+    /// [`GeneratorSpec::Mt19937`]); a new row needs nothing here.
     fn from(b: BuiltInSpec) -> Self {
         match b.name() {
             "mt19937" => GeneratorSpec::Mt19937(b),
