@@ -42,6 +42,7 @@ pub mod report;
 pub mod run;
 pub mod sampler;
 pub mod scene;
+pub mod spec;
 pub mod stats;
 pub mod theory;
 

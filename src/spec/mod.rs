@@ -1,0 +1,286 @@
+//! The one grammar for naming a generator.
+//!
+//! ```text
+//! SPEC    := NAME [":" PARAM ("," PARAM)*]          built-in, e.g. minstd, lcg:m=2^31-1,a=16807,c=0
+//!          | "file:" PATH ["," FORMAT]              words from a file
+//!          | "stdin" [":" FORMAT]                    words from standard input
+//!          | "cmd:" COMMAND ["," FORMAT]            words from a shell command's stdout
+//!          | "pit:" SAMPLER ["@" SPEC]              a sampler's PIT values (default SPEC mt19937)
+//! PARAM   := KEY "=" NUMBER
+//! NUMBER  := decimal | 0x hex | 2^k | 2^k-d | 2^k+d
+//! FORMAT  := u8 | u16le | u16be | u32le | u32be | u64le | u64be
+//!          | text-u8 | text-u16 | text-u32 | text-u64 | text-f64      (default u32le)
+//! ```
+//!
+//! For `file:` and `cmd:` the format follows the *last* comma, so paths and commands may
+//! contain commas as long as a format is given. A built-in NAME is a row of
+//! [`GENERATORS`](crate::generator::registry::GENERATORS), which lists the keys it takes:
+//! every built-in accepts `seed=N`; `pcg32` also accepts `stream=N`, `lcg` needs `m`, `a`
+//! and `c`. `pit:` splits at the first `@`: the sampler spec (`ggx:alpha=0.1`) before it,
+//! any generator spec after it, whose seed seeds the stream.
+//!
+//! The grammar sits above both [`generator`](crate::generator) and
+//! [`sampler`](crate::sampler): `pit:` builds a sampler from the sampler registry, and the
+//! other forms build generators; neither of those modules refers to specs.
+
+mod listing;
+mod number;
+mod params;
+
+pub use crate::generator::builtin::{BuiltInSpec, DocumentedPeriod};
+pub use listing::{BUILT_INS, FORMS, Listed};
+pub use number::parse_number;
+
+use crate::generator::core::Generator;
+use crate::generator::lcg::LcgParams;
+use crate::generator::registry;
+use crate::generator::seed::Seed;
+use crate::generator::stream::{Endian, Format, Source, StreamGenerator};
+use crate::sampler::pit::PitGenerator;
+use crate::{Error, Result};
+use std::fmt;
+use std::path::PathBuf;
+
+/// Deepest nesting of `pit:` drivers accepted (a warp driven by another warp's PIT stream
+/// is a meaningful test; a thousand of them is a typo, and would recurse as deep).
+const MAX_PIT_DEPTH: usize = 8;
+
+/// A parsed generator spec.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum GeneratorSpec {
+    /// A built-in generator: its row and the parameters the spec gave.
+    BuiltIn(BuiltInSpec),
+    /// MT19937, exactly as [`GeneratorSpec::BuiltIn`] would hold it. It keeps a variant of
+    /// its own only because code matches on `GeneratorSpec::Mt19937 { .. }` (scene
+    /// planning's equidistribution rule); no other built-in gets one.
+    Mt19937(BuiltInSpec),
+    /// MT19937-64, kept as a variant for the same reason as [`GeneratorSpec::Mt19937`].
+    Mt19937_64(BuiltInSpec),
+    /// A finite stream of words.
+    Stream {
+        /// Where the bytes come from.
+        source: Source,
+        /// How they become words.
+        format: Format,
+    },
+    /// The PIT values of a sampler's marginals, drawn from another generator
+    /// ([`PitGenerator`]).
+    Pit {
+        /// The sampler spec (validated when parsed).
+        sampler: String,
+        /// The generator that drives it.
+        inner: Box<GeneratorSpec>,
+    },
+}
+
+impl From<BuiltInSpec> for GeneratorSpec {
+    /// `BuiltIn`, except for the two names that keep variants of their own (see
+    /// [`GeneratorSpec::Mt19937`]); a new row needs nothing here.
+    fn from(b: BuiltInSpec) -> Self {
+        match b.name() {
+            "mt19937" => GeneratorSpec::Mt19937(b),
+            "mt19937-64" => GeneratorSpec::Mt19937_64(b),
+            _ => GeneratorSpec::BuiltIn(b),
+        }
+    }
+}
+
+/// Split `PATH_OR_COMMAND[,FORMAT]` at the last comma (default format u32le).
+fn split_format(body: &str, what: &str) -> Result<(String, Format)> {
+    match body.rsplit_once(',') {
+        Some((head, fmt)) => Ok((head.to_string(), Format::parse(fmt.trim(), what)?)),
+        None => Ok((body.to_string(), DEFAULT_FORMAT)),
+    }
+}
+
+/// The format of a stream that names none.
+const DEFAULT_FORMAT: Format = Format::Binary {
+    width: 32,
+    endian: Endian::Little,
+};
+
+impl GeneratorSpec {
+    /// Parse a spec (see the module docs for the grammar).
+    pub fn parse(spec: &str) -> Result<Self> {
+        let spec = spec.trim();
+        let (name, rest) = match spec.split_once(':') {
+            Some((n, r)) => (n, Some(r)),
+            None => (spec, None),
+        };
+        let what = format!("generator `{spec}`");
+        match name {
+            "file" => {
+                let body = rest.unwrap_or("");
+                let (path, format) = split_format(body, &what)?;
+                if path.is_empty() {
+                    return Err(Error::invalid(what, "no path: use file:PATH[,FORMAT]"));
+                }
+                return Ok(GeneratorSpec::Stream {
+                    source: Source::File(PathBuf::from(path)),
+                    format,
+                });
+            }
+            "stdin" => {
+                let format = match rest {
+                    Some(f) => Format::parse(f.trim(), &what)?,
+                    None => DEFAULT_FORMAT,
+                };
+                return Ok(GeneratorSpec::Stream {
+                    source: Source::Stdin,
+                    format,
+                });
+            }
+            "cmd" => {
+                let (cmd, format) = split_format(rest.unwrap_or(""), &what)?;
+                if cmd.trim().is_empty() {
+                    return Err(Error::invalid(what, "no command: use cmd:COMMAND[,FORMAT]"));
+                }
+                return Ok(GeneratorSpec::Stream {
+                    source: Source::Command(cmd),
+                    format,
+                });
+            }
+            "pit" => {
+                let body = rest.unwrap_or("").trim();
+                let (sampler, inner) = body.split_once('@').unwrap_or((body, "mt19937"));
+                let sampler = sampler.trim();
+                if sampler.is_empty() {
+                    return Err(Error::invalid(
+                        what,
+                        "no sampler: use pit:SAMPLER[@GENERATOR] (see `rngharness list`)",
+                    ));
+                }
+                crate::sampler::registry::build(sampler)?;
+                if inner.matches("pit:").count() >= MAX_PIT_DEPTH {
+                    return Err(Error::invalid(
+                        what,
+                        format!("pit: nested more than {MAX_PIT_DEPTH} deep"),
+                    ));
+                }
+                return Ok(GeneratorSpec::Pit {
+                    sampler: sampler.to_string(),
+                    inner: Box::new(GeneratorSpec::parse(inner)?),
+                });
+            }
+            _ => {}
+        }
+        let params = match rest {
+            Some(r) if !r.trim().is_empty() => r,
+            Some(_) => {
+                return Err(Error::invalid(
+                    what,
+                    "nothing after `:`: give key=value parameters",
+                ));
+            }
+            None => "",
+        };
+        let Some(generator) = registry::find(name) else {
+            return Err(Error::unknown(
+                "generator",
+                name,
+                BUILT_INS.iter().map(|b| b.name),
+            ));
+        };
+        Ok(params::parse(generator, params, &what)?.into())
+    }
+
+    /// The built-in generator it names, if it is one.
+    pub fn built_in(&self) -> Option<&BuiltInSpec> {
+        match self {
+            GeneratorSpec::BuiltIn(b)
+            | GeneratorSpec::Mt19937(b)
+            | GeneratorSpec::Mt19937_64(b) => Some(b),
+            GeneratorSpec::Stream { .. } | GeneratorSpec::Pit { .. } => None,
+        }
+    }
+
+    /// The seed written in the spec, if any.
+    pub fn spec_seed(&self) -> Option<u64> {
+        match self {
+            GeneratorSpec::Stream { .. } => None,
+            GeneratorSpec::Pit { inner, .. } => inner.spec_seed(),
+            _ => self.built_in().and_then(BuiltInSpec::seed),
+        }
+    }
+
+    /// Whether the generator can be seeded (built-ins) or is a fixed finite stream.
+    pub fn is_seedable(&self) -> bool {
+        match self {
+            GeneratorSpec::Stream { .. } => false,
+            GeneratorSpec::Pit { inner, .. } => inner.is_seedable(),
+            _ => self.built_in().is_some_and(|b| b.generator().seedable()),
+        }
+    }
+
+    /// Whether building it reads standard input (which can be read only once).
+    pub fn reads_stdin(&self) -> bool {
+        match self {
+            GeneratorSpec::Stream { source, .. } => matches!(source, Source::Stdin),
+            GeneratorSpec::Pit { inner, .. } => inner.reads_stdin(),
+            _ => false,
+        }
+    }
+
+    /// The LCG structure, for exact checks that need no stream.
+    pub fn lcg_params(&self) -> Option<LcgParams> {
+        self.built_in().and_then(BuiltInSpec::lcg_params)
+    }
+
+    /// The period of a generator without LCG structure, as its authors establish it.
+    pub fn documented_period(&self) -> Option<DocumentedPeriod> {
+        self.built_in().and_then(|b| b.generator().period.clone())
+    }
+
+    /// The spec without its seed, in canonical form (`minstd`, `lcg:m=2^32,a=69069,c=1`).
+    pub fn canonical(&self) -> String {
+        match self {
+            GeneratorSpec::Stream { source, format } => match source {
+                Source::File(p) => format!("file:{},{}", p.display(), format.name()),
+                Source::Stdin => format!("stdin:{}", format.name()),
+                Source::Command(c) => format!("cmd:{c},{}", format.name()),
+            },
+            GeneratorSpec::Pit { sampler, inner } => format!("pit:{sampler}@{}", inner.canonical()),
+            GeneratorSpec::BuiltIn(b)
+            | GeneratorSpec::Mt19937(b)
+            | GeneratorSpec::Mt19937_64(b) => b.canonical(),
+        }
+    }
+
+    /// Resolve the seed to use: the spec's own seed, the command line's, or `default`.
+    /// A spec seed and a different command-line seed are a conflict.
+    pub fn resolve_seed(&self, cli: Option<u64>, default: u64) -> Result<u64> {
+        match (self.spec_seed(), cli) {
+            (Some(s), Some(c)) if s != c => Err(Error::invalid(
+                format!("generator `{}`", self.canonical()),
+                format!("seed {s} in the spec conflicts with --seed {c}: give one"),
+            )),
+            (Some(s), _) => Ok(s),
+            (None, Some(c)) => Ok(c),
+            (None, None) => Ok(default),
+        }
+    }
+
+    /// Build the generator. Streams are opened (and their first word read) here.
+    pub fn build(&self, seed: Seed) -> Result<Box<dyn Generator>> {
+        match self {
+            GeneratorSpec::Stream { source, format } => Ok(Box::new(StreamGenerator::open(
+                source,
+                *format,
+                self.canonical(),
+            )?)),
+            GeneratorSpec::Pit { sampler, inner } => Ok(Box::new(PitGenerator::new(
+                crate::sampler::registry::build(sampler)?,
+                inner.build(seed)?,
+            ))),
+            GeneratorSpec::BuiltIn(b)
+            | GeneratorSpec::Mt19937(b)
+            | GeneratorSpec::Mt19937_64(b) => b.build(seed),
+        }
+    }
+}
+
+impl fmt::Display for GeneratorSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.canonical())
+    }
+}
