@@ -6,8 +6,9 @@
 //! Run: `cargo bench --bench battery` (all profiles) or `cargo bench --bench battery -- smoke`.
 
 use rngharness::check::{Battery, BatteryOptions};
-use rngharness::generator::{BATCH, GeneratorSpec, Seed};
+use rngharness::generator::{BATCH, Seed};
 use rngharness::profile::Profile;
+use rngharness::spec::GeneratorSpec;
 use std::hint::black_box;
 use std::time::Instant;
 

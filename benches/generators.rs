@@ -7,7 +7,8 @@
 //! Run: `cargo bench --bench generators`. Each figure is the best of 7 runs of 2^25 words.
 
 use rngharness::generator::lcg::{General, Lcg, LcgParams, Mersenne32, Pow2, Wrap64};
-use rngharness::generator::{Generator, GeneratorSpec, Seed, adapt, modern, mt};
+use rngharness::generator::{Generator, Seed, adapt, modern, mt};
+use rngharness::spec::GeneratorSpec;
 use std::hint::black_box;
 use std::time::Instant;
 

@@ -6,9 +6,10 @@
 //! Run: `cargo bench --bench samplers`. Each figure is the best of 3 runs.
 
 use rngharness::generator::draw::stream_uniforms;
-use rngharness::generator::{Generator, GeneratorSpec, Seed};
+use rngharness::generator::{Generator, Seed};
 use rngharness::sampler::run::{SamplerOptions, run_sampler, stream_points};
 use rngharness::sampler::{self, PitGenerator, Point};
+use rngharness::spec::GeneratorSpec;
 use rngharness::stats::ecdf;
 use std::hint::black_box;
 use std::time::Instant;

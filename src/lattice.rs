@@ -6,8 +6,9 @@
 //!
 //! This module prepares plot data from a generator's stream; `report::plots` only draws.
 
-use crate::generator::{Generator, GeneratorSpec, Seed};
+use crate::generator::{Generator, Seed};
 use crate::report::plots::{self, Scatter, Series};
+use crate::spec::GeneratorSpec;
 use crate::theory::spectral::{self, SpectralReport};
 use crate::{Error, Result};
 

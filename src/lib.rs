@@ -45,11 +45,13 @@ pub mod scene;
 pub mod spec;
 pub mod stats;
 pub mod theory;
+pub mod warp_test;
 
 pub use check::Check;
 pub use error::{Error, Result};
-pub use generator::{Generator, GeneratorSpec};
+pub use generator::Generator;
 pub use outcome::{Outcome, Verdict};
 pub use report::Report;
 pub use sampler::Sampler;
+pub use spec::GeneratorSpec;
 pub use stats::PValue;

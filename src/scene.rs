@@ -27,7 +27,7 @@
 
 use crate::check::api::{CheckInfo, SceneRole, SkipReason};
 use crate::check::{self, Check, CheckParams};
-use crate::generator::GeneratorSpec;
+use crate::spec::GeneratorSpec;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -36,10 +36,6 @@ pub const DEFAULT_DIMS_CAMERA: u64 = 6;
 /// Default numbers drawn per bounce (pbrt-v4: light choice, light position ×2, lobe, direction
 /// ×2, Russian roulette).
 pub const DEFAULT_DIMS_PER_BOUNCE: u64 = 7;
-/// MT19937 is 623-dimensionally equidistributed at 32-bit accuracy.
-pub const MT19937_EQUIDISTRIBUTION: u64 = 623;
-/// MT19937-64 is 311-dimensionally equidistributed at 64-bit accuracy.
-pub const MT19937_64_EQUIDISTRIBUTION: u64 = 311;
 
 /// Russian roulette settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -307,11 +303,7 @@ impl Plan {
             why: "the frame's draws against the exact period".into(),
         });
         // Equidistribution of MT.
-        let equi = match spec {
-            GeneratorSpec::Mt19937 { .. } => Some(MT19937_EQUIDISTRIBUTION),
-            GeneratorSpec::Mt19937_64 { .. } => Some(MT19937_64_EQUIDISTRIBUTION),
-            _ => None,
-        };
+        let equi = spec.built_in().and_then(|b| b.generator().equidistribution);
         if let Some(k) = equi {
             requirements.push(Requirement {
                 name: format!("dimensions per path ≤ {k} (equidistribution)"),

@@ -22,8 +22,9 @@ use rngharness::check::linear::{
 };
 use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
 use rngharness::generator::draw::derive_seed;
-use rngharness::generator::{Generator, GeneratorSpec, Seed, UniformMap};
+use rngharness::generator::{Generator, Seed, UniformMap};
 use rngharness::outcome::{Outcome, Verdict};
+use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 use rngharness::stats::discrete::poisson_pvalue;
 use std::time::Instant;

@@ -18,8 +18,9 @@
 //! calibration, and the speed table.
 
 use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
-use rngharness::generator::{Generator, GeneratorSpec, Seed, UniformMap};
+use rngharness::generator::{Generator, Seed, UniformMap};
 use rngharness::outcome::{Outcome, Verdict};
+use rngharness::spec::GeneratorSpec;
 use rngharness::stats::{Bands, PValue, discrete, ks};
 
 /// Smallest tail a "pass" assertion accepts (false alarm 2e-6 per assertion).

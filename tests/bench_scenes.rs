@@ -7,7 +7,8 @@
 use std::process::Command;
 
 use rngharness::bench::{self, BenchConfig, BenchReport, Estimator, NoBenchProgress, Strategy};
-use rngharness::generator::{GeneratorSpec, Seed};
+use rngharness::generator::Seed;
+use rngharness::spec::GeneratorSpec;
 
 /// Allowed distance of the fitted slope from −1/2. With 64 seeds one RMSE has a relative
 /// error near 1/√128 ≈ 9 % (more for the heavy-tailed roulette estimators), so over the 9

@@ -4,7 +4,8 @@
 
 use proptest::prelude::*;
 use rngharness::generator::lcg::{self, LcgParams};
-use rngharness::generator::{Generator, GeneratorSpec, Seed, UniformMap};
+use rngharness::generator::{Generator, Seed, UniformMap};
+use rngharness::spec::GeneratorSpec;
 
 fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
     let mut g = GeneratorSpec::parse(spec)

@@ -324,7 +324,7 @@ fn layers_point_down() {
             "main" | "cmd" => 5,
             "run" => 4,
             "lib" => 6,
-            "bench" | "scene" | "profile" | "lattice" => 3,
+            "bench" | "scene" | "profile" | "lattice" | "warp_test" => 3,
             "check" | "report" | "spec" => 2,
             "generator" | "sampler" => 1,
             _ => 0, // outcome, error, stats, theory

@@ -14,12 +14,14 @@
 
 use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
 use rngharness::generator::draw::derive_seed;
-use rngharness::generator::{Generator, GeneratorSpec, Seed};
+use rngharness::generator::{Generator, Seed};
 use rngharness::outcome::{Outcome, Verdict};
 use rngharness::sampler::file::{self, Columns};
 use rngharness::sampler::run::{SamplerOptions, SamplerRun, run_sampler};
-use rngharness::sampler::{self, Domain, PitGenerator, SAMPLERS, WarpTest, chi2, ks};
+use rngharness::sampler::{self, Domain, PitGenerator, SAMPLERS, chi2, ks};
+use rngharness::spec::GeneratorSpec;
 use rngharness::stats::{Bands, PValue};
+use rngharness::warp_test::WarpTest;
 use std::f64::consts::PI;
 use std::process::Command;
 

@@ -42,7 +42,8 @@ use serde::Serialize;
 
 pub use estimators::{Estimator, Strategy};
 
-use crate::generator::{GeneratorSpec, Seed};
+use crate::generator::Seed;
+use crate::spec::GeneratorSpec;
 use crate::{Error, Result};
 
 /// The default generators.

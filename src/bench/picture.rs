@@ -9,8 +9,9 @@
 //! structure); and, at equal time, uniform against cosine hemisphere sampling with MT19937.
 //! Each image's RMSE against a 1024-sample MT19937 reference is printed and stored.
 
-use crate::generator::{GeneratorSpec, Seed};
+use crate::generator::Seed;
 use crate::sampler;
+use crate::spec::GeneratorSpec;
 use crate::{Error, Result};
 use serde::Serialize;
 use std::time::Instant;

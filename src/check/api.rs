@@ -7,9 +7,10 @@
 
 use super::params::CheckParams;
 use crate::Result;
+use crate::generator::Generator;
 use crate::generator::draw::StreamNeed;
-use crate::generator::{Generator, GeneratorSpec};
 use crate::outcome::Outcome;
+use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
 use std::collections::BTreeMap;
 

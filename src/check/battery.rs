@@ -10,9 +10,10 @@
 use super::api::{Check, CheckInput, NoProgress, Progress};
 use crate::Result;
 use crate::generator::draw::{StreamNeed, derive_seed};
-use crate::generator::{Generator, GeneratorSpec, Seed};
+use crate::generator::{Generator, Seed};
 use crate::outcome::{Outcome, Verdict};
 use crate::report::{CheckReport, GeneratorReport, Replication};
+use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
 use rayon::prelude::*;
 use std::sync::Mutex;

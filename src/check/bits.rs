@@ -357,7 +357,8 @@ impl<'a> KeyStream<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generator::{GeneratorSpec, Seed};
+    use crate::generator::Seed;
+    use crate::spec::GeneratorSpec;
 
     fn generator(spec: &str) -> Box<dyn Generator> {
         GeneratorSpec::parse(spec)

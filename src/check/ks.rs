@@ -195,7 +195,8 @@ impl Check for KsCheck {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generator::{GeneratorSpec, Seed};
+    use crate::generator::Seed;
+    use crate::spec::GeneratorSpec;
 
     #[test]
     fn cells_give_the_sorted_statistics() {

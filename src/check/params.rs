@@ -1,6 +1,6 @@
 //! Check parameters: `id:key=value,…` on the command line, or a table in a profile.
 
-use crate::generator::spec::parse_number;
+use crate::spec::parse_number;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 

@@ -369,7 +369,8 @@ impl Check for SerialCheck {
 mod tests {
     use super::*;
     use crate::check::api::{CheckInput, NoProgress};
-    use crate::generator::{Generator, GeneratorSpec, UniformMap};
+    use crate::generator::{Generator, UniformMap};
+    use crate::spec::GeneratorSpec;
     use crate::stats::Bands;
 
     /// 16-bit words from a fixed multiplicative hash.

@@ -3,11 +3,11 @@
 
 use super::output::{self, Target};
 use crate::cmd::args::{LatticeArgs, LatticePlot};
-use rngharness::generator::GeneratorSpec;
 use rngharness::lattice::{merit_plot, pictures};
 use rngharness::outcome::Verdict;
 use rngharness::report::Envelope;
 use rngharness::run::policy;
+use rngharness::spec::GeneratorSpec;
 use rngharness::theory::spectral::{self, SpectralReport};
 use rngharness::{Error, Result};
 

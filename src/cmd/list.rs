@@ -3,9 +3,9 @@
 use super::output;
 use rngharness::Result;
 use rngharness::check;
-use rngharness::generator::spec::BUILT_INS;
 use rngharness::generator::stream::FORMAT_NAMES;
 use rngharness::profile::{self, Profile};
+use rngharness::spec::BUILT_INS;
 
 /// `rngharness list`.
 pub fn command() -> Result<u8> {

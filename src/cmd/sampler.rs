@@ -4,14 +4,15 @@
 
 use super::output::{self, Target};
 use crate::cmd::args::SamplerArgs;
-use rngharness::generator::spec::parse_number;
-use rngharness::generator::{GeneratorSpec, Seed};
+use rngharness::generator::Seed;
 use rngharness::outcome::Verdict;
 use rngharness::report::Envelope;
 use rngharness::run::policy;
 use rngharness::sampler::run::{SamplerOptions, SamplerRun, run_sampler};
 use rngharness::sampler::samples;
 use rngharness::sampler::{self, plots};
+use rngharness::spec::GeneratorSpec;
+use rngharness::spec::parse_number;
 use rngharness::stats::Bands;
 use rngharness::{Error, Result};
 use serde::Serialize;

@@ -1,10 +1,11 @@
 //! `gen`: a generator's words or uniforms on stdout, to pipe into other tools.
 
 use crate::cmd::args::{GenArgs, GenFormat};
-use rngharness::generator::spec::parse_number;
-use rngharness::generator::{GeneratorSpec, Seed};
+use rngharness::generator::Seed;
 use rngharness::profile::DEFAULT_SEED;
 use rngharness::run::plan::seed_for;
+use rngharness::spec::GeneratorSpec;
+use rngharness::spec::parse_number;
 use rngharness::{Error, Result};
 use std::io::Write;
 

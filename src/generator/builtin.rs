@@ -29,6 +29,10 @@ pub struct BuiltIn {
     pub period: Option<DocumentedPeriod>,
     /// Where an LCG takes (m, a, c) from; `None` for generators that are not LCGs.
     pub lcg: Option<LcgDef>,
+    /// The largest k for which successive k-tuples of full-width words are equidistributed
+    /// over the whole period, where the authors establish one (MT19937: 623 at 32 bits;
+    /// MT19937-64: 311 at 64 bits). A scene that draws more dimensions per path fails.
+    pub equidistribution: Option<u64>,
     /// The constructor: the spec's values and a seed in, the generator out. LCG rows use
     /// the parameters [`BuiltInSpec::lcg_params`] validated when the spec was parsed.
     pub build: fn(&BuiltInSpec, Seed) -> Result<Box<dyn Generator>>,

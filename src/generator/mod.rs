@@ -25,12 +25,10 @@ pub mod modern;
 pub mod mt;
 pub mod registry;
 pub mod seed;
-pub mod spec;
 pub mod stream;
 pub mod uniform;
 
 pub use self::core::{BATCH, Generator};
-pub use crate::spec::GeneratorSpec;
 pub use builtin::{BuiltIn, BuiltInSpec, DocumentedPeriod, LcgDef, Param, ParamKind};
 pub use cycle::CycleSearch;
 pub use lcg::{Lcg, LcgParams};

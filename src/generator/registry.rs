@@ -21,6 +21,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             a: 16807,
             c: 0,
         }),
+        equidistribution: None,
         build: lcg,
     },
     BuiltIn {
@@ -34,6 +35,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             a: 48271,
             c: 0,
         }),
+        equidistribution: None,
         build: lcg,
     },
     BuiltIn {
@@ -47,6 +49,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             a: 65539,
             c: 0,
         }),
+        equidistribution: None,
         build: lcg,
     },
     BuiltIn {
@@ -60,6 +63,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             a: 1103515245,
             c: 12345,
         }),
+        equidistribution: None,
         build: lcg,
     },
     BuiltIn {
@@ -89,6 +93,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         bits: None,
         period: None,
         lcg: Some(LcgDef::Given),
+        equidistribution: None,
         build: lcg,
     },
     BuiltIn {
@@ -102,6 +107,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             source: "Matsumoto & Nishimura 1998: the characteristic polynomial is primitive",
         }),
         lcg: None,
+        equidistribution: Some(623),
         build: |g, seed| {
             Ok(Box::new(
                 mt::Mt19937::new(seed.within(32, g.name())? as u32),
@@ -119,6 +125,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             source: "Nishimura 2000: the characteristic polynomial is primitive",
         }),
         lcg: None,
+        equidistribution: Some(311),
         build: |g, seed| Ok(Box::new(mt::Mt19937_64::new(seed.within(64, g.name())?))),
     },
     BuiltIn {
@@ -141,6 +148,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             source: "O'Neill 2014: the underlying 64-bit LCG has full period by Hull–Dobell",
         }),
         lcg: None,
+        equidistribution: None,
         build: |g, seed| {
             let stream = g
                 .get("stream")
@@ -163,6 +171,7 @@ pub const GENERATORS: &[BuiltIn] = &[
                      polynomial",
         }),
         lcg: None,
+        equidistribution: None,
         build: |g, seed| {
             Ok(modern::boxed(modern::xoshiro256pp(
                 seed.within(64, g.name())?,
@@ -180,6 +189,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             source: "Steele, Lea & Flood 2014: a Weyl sequence with an odd increment modulo 2^64",
         }),
         lcg: None,
+        equidistribution: None,
         build: |g, seed| {
             Ok(modern::boxed(modern::splitmix64(
                 seed.within(64, g.name())?,

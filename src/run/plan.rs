@@ -5,11 +5,12 @@
 //! a run that starts has nothing left to refuse, and an error names the field and the fix.
 
 use crate::check::{self, Battery, Check, CheckParams};
-use crate::generator::spec::parse_number;
-use crate::generator::{GeneratorSpec, Seed};
+use crate::generator::Seed;
 use crate::profile::{DEFAULT_SEED, Profile};
 use crate::report::Correction;
 use crate::scene::Plan;
+use crate::spec::GeneratorSpec;
+use crate::spec::parse_number;
 use crate::stats::Bands;
 use crate::{Error, Result};
 

@@ -17,13 +17,12 @@
 //!
 //! Built-ins ([`SAMPLERS`]) include deliberately wrong *controls* that the tests must catch
 //! (a cosine lobe with exponent 1.02, a warp reusing u₁ for both coordinates, a uniform
-//! hemisphere that claims the cosine pdf). [`WarpTest`] runs both checks on a user's own warp
+//! hemisphere that claims the cosine pdf). [`WarpTest`](crate::warp_test::WarpTest) runs both checks on a user's own warp
 //! from `cargo test`; [`file`](mod@file) reads samples written by another program.
 
 pub mod chi2;
 pub mod controls;
 pub mod core;
-pub mod custom;
 pub mod domain;
 pub mod file;
 pub mod ks;
@@ -35,7 +34,6 @@ pub mod samples;
 pub mod warps;
 
 pub use self::core::{Kind, MarginalInfo, Sampler};
-pub use custom::{WarpResult, WarpTest};
 pub use domain::{Domain, MANIFOLD_TOLERANCE, Point, SUPPORT_TOLERANCE, azimuth_fraction};
 pub use pit::PitGenerator;
 pub use registry::{SAMPLERS, SamplerInfo, SamplerSpec, build, list_text};

@@ -50,12 +50,6 @@ const MAX_PIT_DEPTH: usize = 8;
 pub enum GeneratorSpec {
     /// A built-in generator: its row and the parameters the spec gave.
     BuiltIn(BuiltInSpec),
-    /// MT19937, exactly as [`GeneratorSpec::BuiltIn`] would hold it. It keeps a variant of
-    /// its own only because code matches on `GeneratorSpec::Mt19937 { .. }` (scene
-    /// planning's equidistribution rule); no other built-in gets one.
-    Mt19937(BuiltInSpec),
-    /// MT19937-64, kept as a variant for the same reason as [`GeneratorSpec::Mt19937`].
-    Mt19937_64(BuiltInSpec),
     /// A finite stream of words.
     Stream {
         /// Where the bytes come from.
@@ -74,14 +68,8 @@ pub enum GeneratorSpec {
 }
 
 impl From<BuiltInSpec> for GeneratorSpec {
-    /// `BuiltIn`, except for the two names that keep variants of their own (see
-    /// [`GeneratorSpec::Mt19937`]); a new row needs nothing here.
     fn from(b: BuiltInSpec) -> Self {
-        match b.name() {
-            "mt19937" => GeneratorSpec::Mt19937(b),
-            "mt19937-64" => GeneratorSpec::Mt19937_64(b),
-            _ => GeneratorSpec::BuiltIn(b),
-        }
+        GeneratorSpec::BuiltIn(b)
     }
 }
 
@@ -187,9 +175,7 @@ impl GeneratorSpec {
     /// The built-in generator it names, if it is one.
     pub fn built_in(&self) -> Option<&BuiltInSpec> {
         match self {
-            GeneratorSpec::BuiltIn(b)
-            | GeneratorSpec::Mt19937(b)
-            | GeneratorSpec::Mt19937_64(b) => Some(b),
+            GeneratorSpec::BuiltIn(b) => Some(b),
             GeneratorSpec::Stream { .. } | GeneratorSpec::Pit { .. } => None,
         }
     }
@@ -240,9 +226,7 @@ impl GeneratorSpec {
                 Source::Command(c) => format!("cmd:{c},{}", format.name()),
             },
             GeneratorSpec::Pit { sampler, inner } => format!("pit:{sampler}@{}", inner.canonical()),
-            GeneratorSpec::BuiltIn(b)
-            | GeneratorSpec::Mt19937(b)
-            | GeneratorSpec::Mt19937_64(b) => b.canonical(),
+            GeneratorSpec::BuiltIn(b) => b.canonical(),
         }
     }
 
@@ -272,9 +256,7 @@ impl GeneratorSpec {
                 crate::sampler::registry::build(sampler)?,
                 inner.build(seed)?,
             ))),
-            GeneratorSpec::BuiltIn(b)
-            | GeneratorSpec::Mt19937(b)
-            | GeneratorSpec::Mt19937_64(b) => b.build(seed),
+            GeneratorSpec::BuiltIn(b) => b.build(seed),
         }
     }
 }

@@ -7,7 +7,8 @@
 //! readable report when a test fails.
 //!
 //! ```
-//! use rngharness::sampler::{Domain, WarpTest};
+//! use rngharness::sampler::Domain;
+//! use rngharness::warp_test::WarpTest;
 //! use std::f64::consts::PI;
 //!
 //! // A cosine-weighted hemisphere warp, as a renderer would write it.
@@ -38,11 +39,11 @@
 //! 1e-6, so a correct warp fails a run (two tests, two tails each) with probability below
 //! 4e-6; a seed is fixed, so a given test either always passes or always fails.
 
-use super::core::{Kind, MarginalInfo, Sampler};
-use super::domain::{Domain, Point};
-use super::run::{Collector, SamplerRun, stream_points};
 use crate::generator::seed::Seed;
 use crate::outcome::Verdict;
+use crate::sampler::core::{Kind, MarginalInfo, Sampler};
+use crate::sampler::domain::{Domain, Point};
+use crate::sampler::run::{Collector, SamplerRun, stream_points};
 use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
 use crate::{Error, Result};
@@ -151,13 +152,13 @@ impl<'a> WarpTest<'a> {
         if self.marginals.len() > 8 {
             return Err(Error::invalid("warp test: marginals", "at most 8"));
         }
-        if self.n < super::chi2::MIN_SAMPLES {
+        if self.n < crate::sampler::chi2::MIN_SAMPLES {
             return Err(Error::invalid(
                 "warp test: samples",
                 format!(
                     "too few for the test: got {}, need at least {}",
                     self.n,
-                    super::chi2::MIN_SAMPLES
+                    crate::sampler::chi2::MIN_SAMPLES
                 ),
             ));
         }
