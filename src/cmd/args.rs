@@ -23,7 +23,7 @@ pub enum Command {
     /// Write a generator's words or uniforms to stdout (to pipe into other tools).
     Gen(GenArgs),
     /// List every generator, check and profile with a one-line description.
-    List,
+    List(ListArgs),
     /// Plan the checks a path-tracing scene needs (draws, dimensions, period, lattice,
     /// samplers) and list what is skipped and why.
     Plan(PlanArgs),
@@ -472,4 +472,12 @@ pub struct SamplerArgs {
     /// No console summary.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `list`: what is built in.
+#[derive(Debug, Args)]
+pub struct ListArgs {
+    /// Print the README's catalog tables (Markdown) instead of the text listing.
+    #[arg(long)]
+    pub markdown: bool,
 }

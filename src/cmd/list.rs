@@ -1,16 +1,26 @@
-//! `list`: every generator, check, profile and sampler, from their registries.
+//! `list`: every generator, check, profile and sampler, from their registries — as text, or
+//! (`--markdown`) as the README's catalog tables, which a test keeps in step with the rows.
 
 use super::output;
+use crate::cmd::args::ListArgs;
 use rngharness::Result;
 use rngharness::check;
+use rngharness::generator::GENERATORS;
 use rngharness::generator::stream::FORMAT_NAMES;
 use rngharness::profile::{self, Profile};
-use rngharness::spec::BUILT_INS;
+use rngharness::sampler::SAMPLERS;
+use rngharness::spec::{BUILT_INS, FORMS};
+use std::fmt::Write as _;
 
-/// `rngharness list`.
-pub fn command() -> Result<u8> {
+/// `rngharness list [--markdown]`.
+pub fn command(args: &ListArgs) -> Result<u8> {
+    let out = if args.markdown { markdown()? } else { text()? };
+    output::stdout(&out)?;
+    Ok(0)
+}
+
+fn text() -> Result<String> {
     let mut out = String::new();
-    use std::fmt::Write as _;
     let _ = writeln!(out, "generators (SPEC[:key=value,...]):");
     for b in BUILT_INS {
         let _ = writeln!(out, "  {:<14} {}", b.name, b.description);
@@ -28,6 +38,85 @@ pub fn command() -> Result<u8> {
     }
     let _ = writeln!(out, "\nsamplers (rngharness sampler NAME[:key=value,...]):");
     out.push_str(&rngharness::sampler::list_text());
-    output::stdout(&out)?;
-    Ok(0)
+    Ok(out)
+}
+
+/// A table cell: pipes escaped, never empty.
+fn cell(text: &str) -> String {
+    if text.is_empty() {
+        "–".into()
+    } else {
+        text.replace('|', "\\|")
+    }
+}
+
+/// The catalog tables, one row per registry row.
+fn markdown() -> Result<String> {
+    let mut out = String::new();
+    let _ = writeln!(out, "#### Generators\n");
+    let _ = writeln!(out, "| name | what | parameters | bits | period |");
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- |");
+    for g in GENERATORS {
+        let params: Vec<String> = g
+            .params
+            .iter()
+            .map(|p| format!("`{}` {}", p.key, p.meaning))
+            .collect();
+        let period = match (&g.period, &g.lcg) {
+            (Some(p), _) => p.text.to_string(),
+            (None, Some(_)) => "exact, from (m, a, c) and the seed".into(),
+            (None, None) => String::new(),
+        };
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} | {} | {} |",
+            g.name,
+            cell(g.description),
+            cell(&params.join("; ")),
+            g.bits
+                .map(|b| b.to_string())
+                .unwrap_or_else(|| "⌈log2 m⌉".into()),
+            cell(&period)
+        );
+    }
+    for f in FORMS {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | – | – | – |",
+            f.name,
+            cell(f.description)
+        );
+    }
+    let _ = writeln!(out, "\n#### Checks\n");
+    let _ = writeln!(out, "| check | what | parameters |");
+    let _ = writeln!(out, "| --- | --- | --- |");
+    for c in check::catalog() {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} |",
+            c.id,
+            cell(c.description),
+            cell(c.params)
+        );
+    }
+    let _ = writeln!(out, "\n#### Profiles\n");
+    let _ = writeln!(out, "| profile | what |");
+    let _ = writeln!(out, "| --- | --- |");
+    for (name, _) in profile::BUILT_IN {
+        let p = Profile::built_in(name)?;
+        let _ = writeln!(out, "| `{}` | {} |", p.name, cell(&p.description));
+    }
+    let _ = writeln!(out, "\n#### Samplers\n");
+    let _ = writeln!(out, "| sampler | what | parameters |");
+    let _ = writeln!(out, "| --- | --- | --- |");
+    for s in SAMPLERS {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} |",
+            s.name,
+            cell(s.description),
+            cell(s.params)
+        );
+    }
+    Ok(out)
 }

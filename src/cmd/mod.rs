@@ -32,7 +32,7 @@ pub fn main() -> u8 {
     let result = match command {
         Command::Run(args) => run::command(&args),
         Command::Gen(args) => words::command(&args),
-        Command::List => list::command(),
+        Command::List(args) => list::command(&args),
         Command::Plan(args) => plan::command(&args),
         Command::Render(args) => render::command(&args),
         Command::Bench(args) => bench::command(&args),
