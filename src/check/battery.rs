@@ -4,8 +4,9 @@
 //! the check's key), so checks are independent and run in parallel on all cores (`rayon`);
 //! the report keeps plan order. A finite stream is read by one check after another, in plan
 //! order. A suspect check can be replicated with fresh seeds (`replicate`), as TestU01
-//! advises: it fails if any replication is outside the pass band again, and passes (with a
-//! note) if all replications pass.
+//! advises; the battery only runs and records the replications — what they decide (fail if
+//! any is outside the pass band again, pass if all pass) is the verdict policy's
+//! (`run::policy::settle_replications`).
 
 use super::api::{Check, CheckInput, NoProgress, Progress};
 use crate::Result;
@@ -102,7 +103,7 @@ impl Battery {
                 ),
             }
         };
-        let mut outcome = run(gen_seed, used);
+        let outcome = run(gen_seed, used);
         let mut replications = Vec::new();
         if outcome.verdict == Verdict::Suspect
             && outcome.p_value.is_some()
@@ -116,25 +117,6 @@ impl Battery {
                     p_value: o.p_value,
                     verdict: o.verdict,
                 });
-            }
-            if !replications.is_empty() {
-                let again = replications
-                    .iter()
-                    .filter(|r| !matches!(r.verdict, Verdict::Pass))
-                    .count();
-                if again > 0 {
-                    outcome.verdict = Verdict::Fail;
-                    outcome.notes.push(format!(
-                        "suspect, and {again} of {} fresh-seed replications were not a pass",
-                        replications.len()
-                    ));
-                } else {
-                    outcome.verdict = Verdict::Pass;
-                    outcome.notes.push(format!(
-                        "suspect at first; all {} fresh-seed replications passed",
-                        replications.len()
-                    ));
-                }
             }
         }
         CheckReport {

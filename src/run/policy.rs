@@ -34,6 +34,7 @@ pub fn finish(report: &mut Report, plan: &RunPlan) {
             .to_string()
         });
     }
+    settle_replications(report);
     if let Some(f) = plan.gate.family {
         family_gate(report, f);
     }
@@ -80,10 +81,40 @@ pub fn family_gate(report: &mut Report, f: FamilyWise) {
     }
 }
 
-/// Recount the summary and the exit status (also of partial reports). When every generator
-/// carries an expectation (the profile's default set, run as a self-test), the status is 0
-/// exactly when all did as expected, 1 otherwise (2 still wins for errors).
+/// A suspect check with fresh-seed replications (`--replicate K`) is settled by them, as
+/// TestU01 advises: it fails if any replication is outside the pass band again, and passes
+/// (with a note) if all of them pass. A check already settled is left as it is.
+pub fn settle_replications(report: &mut Report) {
+    for c in report.generators.iter_mut().flat_map(|g| &mut g.checks) {
+        if c.outcome.verdict != Verdict::Suspect || c.replications.is_empty() {
+            continue;
+        }
+        let again = c
+            .replications
+            .iter()
+            .filter(|r| !matches!(r.verdict, Verdict::Pass))
+            .count();
+        let n = c.replications.len();
+        if again > 0 {
+            c.outcome.verdict = Verdict::Fail;
+            c.outcome.notes.push(format!(
+                "suspect, and {again} of {n} fresh-seed replications were not a pass"
+            ));
+        } else {
+            c.outcome.verdict = Verdict::Pass;
+            c.outcome.notes.push(format!(
+                "suspect at first; all {n} fresh-seed replications passed"
+            ));
+        }
+    }
+}
+
+/// Settle replicated suspects, then recount the summary and the exit status (also of
+/// partial reports). When every generator carries an expectation (the profile's default set,
+/// run as a self-test), the status is 0 exactly when all did as expected, 1 otherwise (2
+/// still wins for errors).
 pub fn summarize(report: &mut Report) {
+    settle_replications(report);
     for g in &mut report.generators {
         if let Some(e) = &g.expected {
             let failed = g.checks.iter().any(|c| c.outcome.verdict == Verdict::Fail);
@@ -277,6 +308,37 @@ mod tests {
             },
         );
         assert_eq!(r.checks().next().unwrap().outcome.verdict, Verdict::Pass);
+    }
+
+    #[test]
+    fn replications_settle_a_suspect() {
+        let replicated = |verdicts: &[Verdict]| {
+            let mut c = check(Verdict::Suspect, Some(2e-4));
+            c.replications = verdicts
+                .iter()
+                .map(|v| crate::report::Replication {
+                    seed: 1,
+                    p_value: Some(PValue::from_p(0.5)),
+                    verdict: v.clone(),
+                })
+                .collect();
+            let mut r = report(vec![generator(vec![c], None)]);
+            summarize(&mut r);
+            let c = r.checks().next().unwrap().clone();
+            (c.outcome.verdict, r.summary.exit_code)
+        };
+        // Recovers: every replication passes.
+        assert_eq!(
+            replicated(&[Verdict::Pass, Verdict::Pass]),
+            (Verdict::Pass, 0)
+        );
+        // Does not recover: one replication is suspect again.
+        assert_eq!(
+            replicated(&[Verdict::Pass, Verdict::Suspect]),
+            (Verdict::Fail, 1)
+        );
+        // No replications: a suspect stays suspect (and passes the run without --fail-on).
+        assert_eq!(replicated(&[]), (Verdict::Suspect, 0));
     }
 
     #[test]
