@@ -10,6 +10,7 @@ mod common;
 mod generators;
 mod ks;
 mod layers;
+mod numbers;
 mod readme;
 mod reference_values;
 mod samplers;

@@ -3,6 +3,21 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
+/// clap's value parser for a count option: the one number syntax of
+/// [`rngharness::spec::parse_count`] (decimal, `0x…`, `2^k±d`, `1e6`). clap names the option
+/// in its message and exits 2.
+fn count(s: &str) -> Result<u64, String> {
+    rngharness::spec::parse_count(s, "count").map_err(|e| match e {
+        rngharness::Error::InvalidParameter { problem, .. } => problem,
+        e => e.to_string(),
+    })
+}
+
+/// [`count`] for an option held in a `usize`.
+fn count_usize(s: &str) -> Result<usize, String> {
+    usize::try_from(count(s)?).map_err(|_| format!("`{s}` is too large"))
+}
+
 /// Statistical test harness for random number generators and Monte Carlo samplers.
 ///
 /// With no command, runs the default profile on the embedded default set of generators
@@ -131,55 +146,55 @@ pub enum DistKind {
     /// Two-sided Kolmogorov–Smirnov D_n, exact for finite n: P(D_n ≤ d), P(D_n ≥ d).
     Ks {
         /// Sample size n ≥ 1.
-        #[arg(long)]
+        #[arg(long, value_parser = count)]
         n: u64,
         /// The statistic d in [0, 1].
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         d: f64,
     },
     /// The limiting Kolmogorov distribution H(x) = lim P(√n·D_n ≤ x).
     Kolmogorov {
         /// x ≥ 0.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         x: f64,
     },
     /// One-sided Smirnov D_n^+, exact: P(D_n^+ ≤ d), P(D_n^+ ≥ d).
     Smirnov {
         /// Sample size n ≥ 1.
-        #[arg(long)]
+        #[arg(long, value_parser = count)]
         n: u64,
         /// The statistic d in [0, 1].
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         d: f64,
     },
     /// Chi-square with df degrees of freedom: P(X ≤ x), P(X > x).
     Chi2 {
         /// Degrees of freedom (> 0; need not be an integer).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         df: f64,
-        /// x ≥ 0.
-        #[arg(long)]
+        /// x ≥ 0, finite.
+        #[arg(long, allow_hyphen_values = true)]
         x: f64,
     },
     /// Poisson(λ): P(X ≤ k), P(X ≥ k) (both include the atom at k).
     Poisson {
         /// Mean λ > 0.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         lambda: f64,
         /// Observed count k.
-        #[arg(long)]
+        #[arg(long, value_parser = count)]
         k: u64,
     },
     /// Binomial(n, p): P(X ≤ k), P(X ≥ k) (both include the atom at k).
     Binomial {
         /// Trials n.
-        #[arg(long)]
+        #[arg(long, value_parser = count)]
         n: u64,
         /// Success probability p in [0, 1].
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         p: f64,
         /// Observed count k.
-        #[arg(long)]
+        #[arg(long, value_parser = count)]
         k: u64,
     },
 }
@@ -400,13 +415,13 @@ pub struct BenchArgs {
     #[arg(long = "strategy")]
     pub strategies: Vec<String>,
     /// Independent seeds per point.
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = 32, value_parser = count_usize)]
     pub seeds: usize,
     /// Smallest number of paths per estimate.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 16, value_parser = count)]
     pub min_samples: u64,
     /// Largest number of paths per estimate (counts double from --min-samples).
-    #[arg(long, default_value_t = 16384)]
+    #[arg(long, default_value_t = 16384, value_parser = count)]
     pub max_samples: u64,
     /// Run seed.
     #[arg(long, short = 's', default_value_t = 1)]

@@ -12,7 +12,7 @@ use rngharness::sampler::run::{SamplerOptions, SamplerRun, run_sampler};
 use rngharness::sampler::samples;
 use rngharness::sampler::{self, plots};
 use rngharness::spec::GeneratorSpec;
-use rngharness::spec::parse_number;
+use rngharness::spec::parse_count;
 use rngharness::stats::Bands;
 use rngharness::{Error, Result};
 use serde::Serialize;
@@ -29,21 +29,6 @@ pub struct SamplerReport {
     pub run: SamplerRun,
     /// SVG files written.
     pub figures: Vec<String>,
-}
-
-/// `N` as decimal, `0x…`, `2^k[±d]`, or a float in exponent form that is an integer (`1e6`,
-/// `4e6`).
-pub fn parse_count(text: &str, what: &str) -> Result<u64> {
-    if let Ok(v) = parse_number(text, what) {
-        return u64::try_from(v).map_err(|_| Error::invalid(what, "is beyond 2^64 - 1"));
-    }
-    match text.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 && v.fract() == 0.0 && v < 1.8e19 => Ok(v as u64),
-        _ => Err(Error::invalid(
-            what,
-            format!("`{text}` is not a count (decimal, 0x…, 2^k, or like 1e6)"),
-        )),
-    }
 }
 
 fn emit_pit(args: &SamplerArgs, name: &str, seed: u64) -> Result<u8> {

@@ -5,15 +5,14 @@ use rngharness::generator::Seed;
 use rngharness::profile::DEFAULT_SEED;
 use rngharness::run::plan::seed_for;
 use rngharness::spec::GeneratorSpec;
-use rngharness::spec::parse_number;
+use rngharness::spec::parse_count;
 use rngharness::{Error, Result};
 use std::io::Write;
 
 /// `rngharness gen SPEC`.
 pub fn command(args: &GenArgs) -> Result<u8> {
     let spec = GeneratorSpec::parse(&args.spec)?;
-    let count = u64::try_from(parse_number(&args.count, "--count")?)
-        .map_err(|_| Error::invalid("--count", "is beyond 2^64 - 1"))?;
+    let count = parse_count(&args.count, "--count")?;
     let seed = seed_for(&spec, args.seed, DEFAULT_SEED)?;
     let mut g = spec.build(Seed::Exact(seed))?;
     let bits = g.bits();

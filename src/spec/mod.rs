@@ -29,7 +29,7 @@ mod params;
 
 pub use crate::generator::builtin::{BuiltInSpec, DocumentedPeriod};
 pub use listing::{BUILT_INS, FORMS, Listed};
-pub use number::parse_number;
+pub use number::{parse_count, parse_number};
 
 use crate::generator::core::Generator;
 use crate::generator::lcg::LcgParams;
