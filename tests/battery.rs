@@ -71,7 +71,8 @@ fn minstd_fails_smoke_on_birthday_spacings_and_collisions() {
             .unwrap_or_else(|| panic!("smoke has no {id}"));
         assert_eq!(c["verdict"]["kind"], "fail", "{id}: {c}");
         let lp = c["p_value"]["log10_p"].as_f64().unwrap_or(0.0);
-        let lq = c["p_value"]["log10_one_minus_p"].as_f64().unwrap_or(0.0);
+        // A count's lower tail P(K ≤ k) is `log10_p_lower` (the p-value convention).
+        let lq = c["p_value"]["log10_p_lower"].as_f64().unwrap_or(0.0);
         assert!(
             lp.min(lq) < -10.0,
             "{id}: p not below 1e-10 on either tail: {c}"

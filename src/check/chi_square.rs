@@ -129,7 +129,7 @@ pub fn pearson_pvalue(df: f64, x: f64, total: u64, cells: u64) -> Result<PValue>
     let h = 2.0 * cells as f64 / total.max(1) as f64;
     let ln_sf = chi2::ln_sf(df, x)?;
     let ln_cdf = chi2::ln_cdf(df, x + h)?;
-    Ok(PValue::from_ln_tails(ln_sf, ln_cdf))
+    Ok(PValue::from_discrete_tails(ln_sf, ln_cdf))
 }
 
 /// X² of counts that all expect `e` (no pooling), computed in one pass.

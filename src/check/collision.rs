@@ -364,7 +364,7 @@ pub fn collision_pvalue(
                  Poisson magnitude"
                     .to_string()
             });
-            let p = PValue::from_ln_tails(
+            let p = PValue::from_discrete_tails(
                 up.unwrap_or(pois.ln_p()),
                 low.unwrap_or(pois.ln_one_minus_p()),
             );

@@ -469,7 +469,7 @@ impl Check for MatrixRankCheck {
                 name: "max_deficiency".into(),
                 value: max_def as f64,
             });
-            PValue::from_ln_tails(ln_up, ln_low)
+            PValue::from_discrete_tails(ln_up, ln_low)
         };
         o = o.with_p(p, &input.bands);
         o.samples = words;
@@ -609,7 +609,7 @@ fn lc_ln_sum(n: u64, l: u64, down: bool) -> f64 {
 pub fn linear_complexity_pvalue(n: u64, l: u64) -> PValue {
     if l > n {
         // Impossible under any law: an upper tail of 0.
-        return PValue::from_ln_tails(f64::NEG_INFINITY, 0.0);
+        return PValue::from_discrete_tails(f64::NEG_INFINITY, 0.0);
     }
     let mode = linear_complexity_mode(n);
     if l > mode {
@@ -619,7 +619,7 @@ pub fn linear_complexity_pvalue(n: u64, l: u64) -> PValue {
         } else {
             ln_one_minus_exp(lc_ln_sum(n, l + 1, false))
         };
-        PValue::from_ln_tails(up, low)
+        PValue::from_discrete_tails(up, low)
     } else {
         let low = lc_ln_sum(n, l, true);
         let up = if l == 0 {
@@ -627,7 +627,7 @@ pub fn linear_complexity_pvalue(n: u64, l: u64) -> PValue {
         } else {
             ln_one_minus_exp(lc_ln_sum(n, l - 1, true))
         };
-        PValue::from_ln_tails(up, low)
+        PValue::from_discrete_tails(up, low)
     }
 }
 

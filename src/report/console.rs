@@ -11,6 +11,9 @@ fn fmt_p(c: &crate::report::CheckReport) -> String {
             let (lp, lq) = (p.log10_p(), p.log10_one_minus_p());
             if lp < -4.0 {
                 format!("1e{lp:.1}")
+            } else if lq < -4.0 && p.is_discrete() {
+                // The lower tail P(K ≤ k) of a count, not 1 − p.
+                format!("lo 1e{lq:.1}")
             } else if lq < -4.0 {
                 format!("1-1e{lq:.1}")
             } else {

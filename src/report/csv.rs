@@ -3,7 +3,8 @@
 use super::model::Report;
 use crate::outcome::Verdict;
 
-/// One row per check: generator, check, statistic, p-value (both tails in log10), verdict
+/// One row per check: generator, check, statistic, p-value (log10 p, and log10(1 − p) for a
+/// continuous statistic or log10 P(K ≤ k) for a discrete one, each in its column), verdict
 /// and its reason, words consumed, seconds, seed.
 pub fn render(report: &Report) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -15,6 +16,7 @@ pub fn render(report: &Report) -> String {
         "p",
         "log10_p",
         "log10_one_minus_p",
+        "log10_p_lower",
         "verdict",
         "reason",
         "samples",
@@ -27,12 +29,17 @@ pub fn render(report: &Report) -> String {
                 Some(s) => (s.name.clone(), s.value.to_string()),
                 None => (String::new(), String::new()),
             };
-            let (p, lp, lq) = match &c.outcome.p_value {
-                Some(p) => (
-                    p.p().to_string(),
-                    p.log10_p().to_string(),
-                    p.log10_one_minus_p().to_string(),
-                ),
+            // A discrete statistic's second tail is P(K ≤ k), not 1 − p: its own column.
+            let (p, lp, lq, ll) = match &c.outcome.p_value {
+                Some(p) => {
+                    let other = p.log10_one_minus_p().to_string();
+                    let (lq, ll) = if p.is_discrete() {
+                        (String::new(), other)
+                    } else {
+                        (other, String::new())
+                    };
+                    (p.p().to_string(), p.log10_p().to_string(), lq, ll)
+                }
                 None => Default::default(),
             };
             let reason = match &c.outcome.verdict {
@@ -48,6 +55,7 @@ pub fn render(report: &Report) -> String {
                 &p,
                 &lp,
                 &lq,
+                &ll,
                 c.outcome.verdict.label(),
                 &reason,
                 &c.outcome.samples.to_string(),

@@ -10,7 +10,8 @@
 //! `P(upper ≤ α) ≤ α` and `P(lower ≤ α) ≤ α` for every α. They do **not** add up to 1 but to
 //! `1 + P(K = k)`. [`poisson_pvalue`] and [`binomial_pvalue`] return a [`PValue`] whose
 //! `ln_p()` is ln P(K ≥ k) (the p reported, as TestU01 reports it for birthday spacings)
-//! and whose `ln_one_minus_p()` is ln P(K ≤ k) — the *lower-tail p-value*, not 1 − p.
+//! and whose `ln_one_minus_p()` is ln P(K ≤ k) — the *lower-tail p-value*, not 1 − p
+//! (built by [`PValue::from_discrete_tails`], so a report writes it as `log10_p_lower`).
 //! That is what makes a verdict on both tails right: `Bands::classify` judges
 //! min(P(K ≥ k), P(K ≤ k)). Using the complement 1 − p = P(K ≤ k − 1) as the lower tail
 //! would be wrong: observing k = 0 would give 1 − p = 0, a "failure", however likely 0 is.
@@ -88,7 +89,7 @@ pub fn poisson_ln_cdf(lambda: f64, k: u64) -> Result<f64> {
 /// `ln_p()` = ln P(K ≥ k), `ln_one_minus_p()` = ln P(K ≤ k), both conservative.
 pub fn poisson_pvalue(lambda: f64, k: u64) -> Result<PValue> {
     let (sf, cdf) = poisson_ln_tails(lambda, k)?;
-    Ok(PValue::from_ln_tails(sf, cdf))
+    Ok(PValue::from_discrete_tails(sf, cdf))
 }
 
 /// Largest n·p·(1 − p) the binomial sums accept: about 8.6·√(npq) ≈ 9e5 terms there (a few
@@ -240,7 +241,7 @@ pub fn binomial_ln_cdf(n: u64, p: f64, k: u64) -> Result<f64> {
 /// `ln_p()` = ln P(K ≥ k), `ln_one_minus_p()` = ln P(K ≤ k), both conservative.
 pub fn binomial_pvalue(n: u64, p: f64, k: u64) -> Result<PValue> {
     let (sf, cdf) = binomial_ln_tails(n, p, k)?;
-    Ok(PValue::from_ln_tails(sf, cdf))
+    Ok(PValue::from_discrete_tails(sf, cdf))
 }
 
 #[cfg(test)]

@@ -8,6 +8,11 @@
 //! For a discrete statistic the two stored tails are the two one-sided p-values
 //! P(K ≥ k) and P(K ≤ k), which add up to 1 + P(K = k) (see `stats::discrete`); everything
 //! here judges and adjusts the smaller of the two stored tails, so it is right for both kinds.
+//! Such a value is built by [`PValue::from_discrete_tails`] and remembers it: serialized,
+//! a continuous p-value is `{p, log10_p, log10_one_minus_p}` and a discrete one
+//! `{p, log10_p, log10_p_lower}` (p = P(K ≥ k), `log10_p_lower` = log10 P(K ≤ k)), so
+//! every field means what its name says — the lower tail of a count is not 1 − p.
+//! An adjusted value ([`sidak`], [`holm`]) is a plain pair (t, 1 − t) again.
 //!
 //! # Family-wise control over a run
 //! A run makes m checks; with per-check bands, some check fails by chance far more often than
@@ -30,6 +35,8 @@ use serde::{Deserialize, Serialize, Serializer};
 pub struct PValue {
     ln_p: f64,
     ln_q: f64,
+    /// `ln_q` is ln P(K ≤ k) of a discrete statistic (with its atom), not ln(1 − p).
+    discrete: bool,
 }
 
 impl PValue {
@@ -39,6 +46,7 @@ impl PValue {
         PValue {
             ln_p: p.ln(),
             ln_q: (-p).ln_1p(),
+            discrete: false,
         }
     }
 
@@ -48,7 +56,25 @@ impl PValue {
         PValue {
             ln_p: ln_p.min(0.0),
             ln_q: ln_q.min(0.0),
+            discrete: false,
         }
+    }
+
+    /// The two one-sided p-values of a discrete statistic (or any whose two tails both
+    /// include an atom): `ln_upper` = ln P(K ≥ k) is the p, `ln_lower` = ln P(K ≤ k). They
+    /// add up to more than 1; the value is judged on the smaller and serialized with
+    /// `log10_p_lower` instead of `log10_one_minus_p` (module docs).
+    pub fn from_discrete_tails(ln_upper: f64, ln_lower: f64) -> Self {
+        PValue {
+            discrete: true,
+            ..PValue::from_ln_tails(ln_upper, ln_lower)
+        }
+    }
+
+    /// True when built from the two overlapping tails of a discrete statistic, so that
+    /// [`Self::ln_one_minus_p`] is ln P(K ≤ k) rather than ln(1 − p).
+    pub fn is_discrete(&self) -> bool {
+        self.discrete
     }
 
     /// From ln p alone (for example a far upper tail computed in log space).
@@ -57,6 +83,7 @@ impl PValue {
         PValue {
             ln_p,
             ln_q: ln_one_minus_exp(ln_p),
+            discrete: false,
         }
     }
 
@@ -66,6 +93,7 @@ impl PValue {
         PValue {
             ln_p: q.ln_q,
             ln_q: q.ln_p,
+            discrete: false,
         }
     }
 
@@ -74,7 +102,8 @@ impl PValue {
         self.ln_p.exp()
     }
 
-    /// 1 − p as an `f64`, accurate when p is close to 1.
+    /// 1 − p as an `f64`, accurate when p is close to 1 (for a discrete value, the lower
+    /// tail P(K ≤ k); see [`Self::is_discrete`]).
     pub fn one_minus_p(&self) -> f64 {
         self.ln_q.exp()
     }
@@ -84,7 +113,7 @@ impl PValue {
         self.ln_p
     }
 
-    /// ln(1 − p).
+    /// ln(1 − p) (for a discrete value, ln P(K ≤ k); see [`Self::is_discrete`]).
     pub fn ln_one_minus_p(&self) -> f64 {
         self.ln_q
     }
@@ -94,7 +123,7 @@ impl PValue {
         self.ln_p / std::f64::consts::LN_10
     }
 
-    /// log10(1 − p).
+    /// log10(1 − p) (for a discrete value, log10 P(K ≤ k); see [`Self::is_discrete`]).
     pub fn log10_one_minus_p(&self) -> f64 {
         self.ln_q / std::f64::consts::LN_10
     }
@@ -130,11 +159,13 @@ impl PValue {
             PValue {
                 ln_p: ln_t,
                 ln_q: other,
+                discrete: false,
             }
         } else {
             PValue {
                 ln_p: other,
                 ln_q: ln_t,
+                discrete: false,
             }
         }
     }
@@ -181,7 +212,10 @@ pub fn holm(ps: &[PValue]) -> Vec<PValue> {
 struct PValueJson {
     p: f64,
     log10_p: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     log10_one_minus_p: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    log10_p_lower: Option<f64>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -190,10 +224,12 @@ fn finite(x: f64) -> Option<f64> {
 
 impl Serialize for PValue {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let other = finite(self.log10_one_minus_p());
         PValueJson {
             p: self.p(),
             log10_p: finite(self.log10_p()),
-            log10_one_minus_p: finite(self.log10_one_minus_p()),
+            log10_one_minus_p: if self.discrete { None } else { other },
+            log10_p_lower: if self.discrete { other } else { None },
         }
         .serialize(s)
     }
@@ -204,6 +240,9 @@ impl<'de> Deserialize<'de> for PValue {
         let j = PValueJson::deserialize(d)?;
         let ln10 = std::f64::consts::LN_10;
         let ln_p = j.log10_p.map(|l| l * ln10).unwrap_or(j.p.ln());
+        if let Some(lower) = j.log10_p_lower {
+            return Ok(PValue::from_discrete_tails(ln_p, lower * ln10));
+        }
         let ln_q = j
             .log10_one_minus_p
             .map(|l| l * ln10)
@@ -287,6 +326,36 @@ mod tests {
         assert_eq!(b.classify(&PValue::from_p(0.005)), Band::Suspect);
         assert_eq!(b.classify(&PValue::from_p(1.0 - 0.0005)), Band::Fail);
         assert_eq!(b.classify(&PValue::from_p(0.5)), Band::Pass);
+    }
+
+    #[test]
+    fn discrete_tails_are_named_for_what_they_are() {
+        // Poisson(1), k = 1: P(K ≥ 1) = 1 − e⁻¹, P(K ≤ 1) = 2e⁻¹; they add up to 1 + e⁻¹.
+        let e = (-1.0f64).exp();
+        let pv = PValue::from_discrete_tails((1.0 - e).ln(), (2.0 * e).ln());
+        let j = serde_json::to_value(pv).unwrap();
+        assert!(j.get("log10_one_minus_p").is_none(), "{j}");
+        let lower = j["log10_p_lower"].as_f64().unwrap();
+        assert!(close(lower, (2.0 * e).log10(), 1e-15));
+        assert!(close(
+            j["log10_p"].as_f64().unwrap(),
+            (1.0 - e).log10(),
+            1e-15
+        ));
+        let back: PValue = serde_json::from_value(j).unwrap();
+        assert!(back.is_discrete() && close(back.one_minus_p(), 2.0 * e, 1e-15));
+        // A continuous value keeps its fields; log10_one_minus_p is log10(1 − p).
+        let j = serde_json::to_value(PValue::from_p(0.25)).unwrap();
+        assert!(j.get("log10_p_lower").is_none());
+        assert!(close(
+            j["log10_one_minus_p"].as_f64().unwrap(),
+            0.75f64.log10(),
+            1e-15
+        ));
+        // Adjusted, a discrete value is a plain pair (t, 1 − t) again.
+        let a = sidak(&pv, 3);
+        assert!(!a.is_discrete());
+        assert!(close(a.p() + a.one_minus_p(), 1.0, 1e-15));
     }
 
     #[test]
