@@ -1,5 +1,6 @@
 //! The one integration-test binary (one link on a 2-core machine); each module tests one area.
 
+mod accuracy_points;
 mod battery;
 mod battery_structure;
 mod battery_uniformity;

@@ -94,13 +94,29 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
         }
         DistKind::Smirnov { n, d } => {
             let p = smirnov::pvalue(n, d)?;
-            from_pvalue("smirnov", json!({ "n": n, "d": d }), p, CONT)
+            DistValue {
+                // Directly where the sum is the small tail (not exp of its log).
+                cdf: smirnov::cdf(n, d)?,
+                ..from_pvalue("smirnov", json!({ "n": n, "d": d }), p, CONT)
+            }
         }
         DistKind::Chi2 { df, x } => {
+            if x.is_infinite() {
+                return Err(Error::invalid(
+                    "dist chi2 --x",
+                    format!("must be a finite x ≥ 0, got {x}"),
+                ));
+            }
             let (ln_cdf, ln_sf) = chi2::ln_tails(df, x)?;
             from_logs("chi2", json!({ "df": df, "x": x }), ln_cdf, ln_sf, CONT)
         }
         DistKind::Poisson { lambda, k } => {
+            if lambda.is_nan() || lambda <= 0.0 {
+                return Err(Error::invalid(
+                    "dist poisson --lambda",
+                    format!("must be > 0, got {lambda}"),
+                ));
+            }
             let p = discrete::poisson_pvalue(lambda, k)?;
             from_pvalue("poisson", json!({ "lambda": lambda, "k": k }), p, DISC)
         }

@@ -18,7 +18,8 @@
 
 use crate::error::{Error, Result};
 use crate::stats::PValue;
-use crate::stats::special::ln_gamma_pq;
+use crate::stats::kernels::ln_one_minus_exp;
+use crate::stats::special::{ln_gamma_pq, ln_gamma1p};
 
 fn check(df: f64, x: f64) -> Result<()> {
     if !(df > 0.0 && df.is_finite()) {
@@ -39,8 +40,19 @@ fn check(df: f64, x: f64) -> Result<()> {
 /// (ln cdf, ln sf) of the chi-square distribution with `df` degrees of freedom at `x`.
 pub fn ln_tails(df: f64, x: f64) -> Result<(f64, f64)> {
     check(df, x)?;
-    Ok(ln_gamma_pq(0.5 * df, 0.5 * x))
+    let a = 0.5 * df;
+    if x > 0.0 && x < TINY_X {
+        // x/2 would lose bits (5e-324 / 2 rounds to 0): P(a, y) = y^a/Γ(a+1)·(1 + O(y)) with
+        // y = x/2 < 1e-300, so ln P = a·(ln x − ln 2) − ln Γ(a+1) to rounding, and Q = 1 − P
+        // from it (exact to rounding too: the O(y) terms are below 1e-300 of P).
+        let ln_p = a * (x.ln() - std::f64::consts::LN_2) - ln_gamma1p(a);
+        return Ok((ln_p, ln_one_minus_exp(ln_p)));
+    }
+    Ok(ln_gamma_pq(a, 0.5 * x))
 }
+
+/// Below this x the lower tail is taken from its leading term (see [`ln_tails`]).
+const TINY_X: f64 = 1e-300;
 
 /// Upper tail P(X ≥ x) (underflows to 0 below ~1e-308: use [`ln_sf`] there).
 pub fn sf(df: f64, x: f64) -> Result<f64> {

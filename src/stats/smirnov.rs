@@ -45,8 +45,11 @@
 //!      tests.
 //! * **Lower tail** P(D_n^+ < d): where it is below ½ and n·d ≤ [`ALT_MAX_ND`], the
 //!   complementary form of the same Abel identity, a short alternating sum over k < n·d
-//!   with cancellation measured below 25 (exact d(1+d)^(n−1) for n·d ≤ 1); otherwise
-//!   1 − sf, where the lower tail is at least ~2e-4 for n ≤ 10^7.
+//!   with cancellation measured below 25 (exact d(1+d)^(n−1) for n·d ≤ 1), kept where its
+//!   rounding (terms · ε · Σ|t|) is below that of 1 − sf (about 5ε·sf); otherwise 1 − sf.
+//!   Where the sum is used, ln sf = ln(1 − cdf) comes from it by `ln_1p` (sf is near 1
+//!   there: its log from the rounded sf would be off by up to 8e-8 relative at n = 2,
+//!   d = 1e-9), and `cdf` returns the sum itself, not the exp of its log.
 //!
 //! # Accuracy
 //! Against every row of `fixtures/reference/ks_one_sided.csv` (n ≤ 10^5; tally printed by
@@ -297,11 +300,14 @@ impl LogSum {
     }
 }
 
-/// P(D_n^+ < d) by the alternating complementary sum (for small n·d; no validation).
-fn cdf_alternating(n: u64, d: f64) -> f64 {
+/// P(D_n^+ < d) by the alternating complementary sum (for small n·d; no validation), with
+/// the sum of the absolute values of its terms and their number (its rounding error is
+/// about terms·ε·Σ|t|).
+fn cdf_alternating(n: u64, d: f64) -> (f64, f64, u64) {
     let nf = n as f64;
     let (a, a_lo) = nd_exact(n, d);
     let mut s = 0.0;
+    let mut abs = 0.0;
     let mut binom = 1.0; // C(n, k)
     let mut k: u64 = 0;
     while (k as f64) < a && k < n {
@@ -313,10 +319,11 @@ fn cdf_alternating(n: u64, d: f64) -> f64 {
         } else {
             s -= t;
         }
+        abs += t;
         binom *= (nf - kf) / (kf + 1.0);
         k += 1;
     }
-    s
+    (s, abs, k)
 }
 
 /// Both tails as logs: (ln P(D_n^+ ≥ d), ln P(D_n^+ < d)), each computed where it is
@@ -328,15 +335,28 @@ fn ln_tails(n: u64, d: f64) -> (f64, f64) {
     if d >= 1.0 {
         return (f64::NEG_INFINITY, 0.0);
     }
-    let nd = n as f64 * d;
     let ln_sf = ln_sf_bt(n, d);
-    // The alternating sum only where the cdf is the small tail (sf > ½).
-    let ln_cdf = if nd <= ALT_MAX_ND && ln_sf > -std::f64::consts::LN_2 {
-        cdf_alternating(n, d).ln()
-    } else {
-        ln_one_minus_exp(ln_sf)
-    };
-    (ln_sf.min(0.0), ln_cdf.min(0.0))
+    if let Some(c) = small_cdf(n, d, ln_sf) {
+        // sf = 1 − c is near 1: its log from the complement, never from the rounded sum.
+        return ((-c).ln_1p().min(0.0), c.ln().min(0.0));
+    }
+    (ln_sf.min(0.0), ln_one_minus_exp(ln_sf).min(0.0))
+}
+
+/// P(D_n^+ < d) by the alternating sum where it is the small tail (sf > ½,
+/// n·d ≤ [`ALT_MAX_ND`]) and more accurate than 1 − sf; `None` elsewhere.
+///
+/// The sum's error is about k·ε·Σ|t| (k terms), that of 1 − sf about 5ε·sf (the sf's own
+/// few ulp); the sum is kept where k·Σ|t| < 5·sf. So a lower tail of 1e-9 (n = 2,
+/// d = 1e-9) comes from the sum, exact to rounding, while in the centre (√n·d ≈ 0.13–0.26,
+/// lower tail ≈ 0.01–0.1, cancellation ~20) 1 − sf is the better one (the sum was
+/// ~1e-13 off there, and cdf + sf − 1 reached 2e-14).
+fn small_cdf(n: u64, d: f64, ln_sf: f64) -> Option<f64> {
+    if n as f64 * d > ALT_MAX_ND || ln_sf <= -std::f64::consts::LN_2 {
+        return None;
+    }
+    let (c, abs, k) = cdf_alternating(n, d);
+    (k as f64 * abs < 5.0 * ln_sf.exp()).then_some(c)
 }
 
 /// P(D_n^+ ≥ d), exact (Birnbaum–Tingey; see the module docs for method and accuracy).
@@ -353,7 +373,15 @@ pub fn ln_sf(n: u64, d: f64) -> Result<f64> {
 /// P(D_n^+ < d) = P(D_n^+ ≤ d) (the distribution is continuous for d > 0), computed
 /// directly in the lower tail.
 pub fn cdf(n: u64, d: f64) -> Result<f64> {
-    Ok(ln_cdf(n, d)?.exp())
+    check(n, d, "smirnov")?;
+    if d > 0.0
+        && d < 1.0
+        && let Some(c) = small_cdf(n, d, ln_sf_bt(n, d))
+    {
+        // The sum itself, not exp(ln c) (which would add |ln c|·ε: 2.4e-14 at d = 1e-300).
+        return Ok(c.min(1.0));
+    }
+    Ok(ln_tails(n, d).1.exp())
 }
 
 /// ln P(D_n^+ ≤ d).
