@@ -184,7 +184,7 @@ fn default_job_writes_a_report_and_exits_zero() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let path = dir.path().join("reports/smoke-minstd-randu-mt19937.json");
     let j: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
-    assert_eq!(j["schema_version"], 1);
+    assert_eq!(j["schema_version"], 2);
     assert_eq!(j["partial"], false);
     assert_eq!(j["generators"].as_array().unwrap().len(), 3);
     // A self-test: RANDU (a known-bad control) must fail, the others pass.

@@ -5,9 +5,11 @@
 
 use serde::Serialize;
 
-/// The JSON schema version of every document. Version 1: the envelope below, then the body of
-/// the command. Fields are only ever added within a schema version.
-pub const SCHEMA_VERSION: u32 = 1;
+/// The JSON schema version of every document: the envelope below, then the body of the
+/// command. Fields are only ever added within a schema version. Version 2: a discrete
+/// statistic's p-value names its lower tail `log10_p_lower` (P(X ≤ x), atom included) where
+/// version 1 wrote it as `log10_one_minus_p`, which it is not.
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// Name and version of the tool that wrote a report.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
