@@ -284,7 +284,7 @@ fn stdin_and_file_streams_feed_the_battery() {
             "run",
             "cmd:seq 1 20,text-u32",
             "--check",
-            "cycle",
+            "cycle:budget=20",
             "--json",
             "-",
         ],
@@ -392,7 +392,7 @@ fn bad_input_gets_a_clear_error_and_leaves_nothing() {
         ),
         (
             vec!["run".into(), file(&short, "u32le")],
-            "middle of a word",
+            "is 3 bytes long, not a whole number of 4-byte u32le words",
         ),
         (
             vec!["run".into(), file(&empty, "u24le")],

@@ -16,3 +16,4 @@ mod samplers;
 mod scenes;
 mod spectral;
 mod theory;
+mod trust;

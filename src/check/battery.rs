@@ -225,6 +225,22 @@ impl Battery {
             });
             after(&report);
         }
+        // A command that exited non-zero is an error even if no check read to its end.
+        if let Some(e) = shared.close() {
+            report.checks.push(CheckReport {
+                id: "source".to_string(),
+                params: Default::default(),
+                seed: None,
+                seed_kind: "stream".to_string(),
+                outcome: Outcome::new(Verdict::Error {
+                    message: e.to_string(),
+                }),
+                seconds: 0.0,
+                replications: Vec::new(),
+                adjusted_p: None,
+            });
+            after(&report);
+        }
         Ok(report)
     }
 }

@@ -9,7 +9,8 @@
 //! error. For a finite stream, the first `window` words are sought again within `budget`
 //! words. For generators whose state is too large to walk (MT19937), the check is skipped.
 //!
-//! **Verdict**: a stream that repeats FAILS; a state cycle is judged against the run's
+//! **Verdict**: a stream that repeats FAILS; a stream that ends before the budget without a
+//! repeat is NOT RUN (it was not searched as far as asked); a state cycle is judged against the run's
 //! planned draws exactly as the `period` check judges it; no cycle within the budget PASSES
 //! with the proven lower bound μ + λ ≥ P recorded.
 //!
@@ -120,15 +121,23 @@ impl Check for CycleCheck {
                         used,
                     ));
                 }
+                // A stream that ended before the budget was not searched as asked: that is
+                // not a pass (a short file proves nothing about the period).
+                None if found.ended => {
+                    let mut o = Outcome::not_run(
+                        format!(
+                            "the stream ended after {} words, before the budget of {} words \
+                             (no repeat of the first {} words within them)",
+                            found.words, self.budget, self.window
+                        ),
+                        used,
+                    );
+                    o = o.figure("words_searched", found.words);
+                    return Ok(o);
+                }
                 None => Outcome::new(Verdict::Pass).note(format!(
-                    "no repeat of the first {} words within {} words{}",
-                    self.window,
-                    found.words,
-                    if found.ended {
-                        " (the stream ended)"
-                    } else {
-                        ""
-                    }
+                    "no repeat of the first {} words within {} words",
+                    self.window, found.words
                 )),
             };
             o.samples = used;

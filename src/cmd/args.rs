@@ -280,6 +280,10 @@ pub struct RunArgs {
     /// The correction used with --alpha.
     #[arg(long, value_enum, default_value_t, requires = "alpha")]
     pub correction: Correction,
+    /// End a `cmd:` or stdin source that sends no data for this many seconds, with an error
+    /// naming it, instead of waiting for ever (default: no bound).
+    #[arg(long, value_name = "SECONDS")]
+    pub source_timeout: Option<f64>,
     /// Threads, progress and summary.
     #[command(flatten)]
     pub console: ConsoleArgs,
@@ -289,7 +293,7 @@ pub struct RunArgs {
 /// the summary table.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ConsoleArgs {
-    /// Worker threads (default: all cores); at least 1.
+    /// Worker threads (default: all cores); 1 to 4 × the cores (at least 64).
     #[arg(long)]
     pub jobs: Option<usize>,
     /// No progress bars even on a terminal.
@@ -349,13 +353,7 @@ impl ConsoleArgs {
 
     /// `--jobs`, validated (`command` names the command in the error).
     pub fn jobs(&self, command: &str) -> rngharness::Result<Option<usize>> {
-        match self.jobs {
-            Some(0) => Err(rngharness::Error::invalid(
-                format!("{command} --jobs"),
-                "must be at least 1, got 0",
-            )),
-            j => Ok(j),
-        }
+        rngharness::run::plan::check_jobs(self.jobs, command)
     }
 }
 

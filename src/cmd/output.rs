@@ -1,8 +1,13 @@
 //! The one output rule of every command: a document goes to stdout (`-`), to the path the
 //! user named, or to `--out DIR` under a stem the command derives from what ran; side files
 //! (CSV, SVG) go beside it. A closed stdout pipe (`… --json - | head`) is not an error.
+//!
+//! Nothing a path names is destroyed ([`write_atomic`]): a symlink is followed, a device or
+//! FIFO (`--json /dev/null`, `--json fifo`) is written in place, once, with the final
+//! document only — no partial reports and no side files, as for `--json -`; side files go
+//! beside a regular file only.
 
-use rngharness::report::json::write_atomic;
+use rngharness::report::json::{Destination, write_atomic};
 use rngharness::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -31,6 +36,16 @@ impl Target {
         match self {
             Target::Stdout => None,
             Target::File(p) => Some(p),
+        }
+    }
+
+    /// Whether side files and partial reports may be written beside and to it: a path that
+    /// is, or leads through symlinks to, a regular file or nothing yet (not stdout, not a
+    /// device or a FIFO).
+    pub fn is_regular_file(&self) -> bool {
+        match self {
+            Target::Stdout => false,
+            Target::File(p) => Destination::of(p).is_ok_and(|d| d.is_regular()),
         }
     }
 
@@ -80,6 +95,24 @@ pub fn stem(parts: &[&str]) -> String {
     name.join("-").chars().take(100).collect()
 }
 
+/// The first part of a run's stem when `--check` chose the checks: `checks-` and the checks
+/// as given (`checks-period-cycle`), so a run of a few checks never takes the name of the
+/// profile's full run (`smoke-minstd`). A list longer than 48 characters is named by a stable
+/// 64-bit FNV-1a hash of the list instead (`checks-3f2a…`, 16 hex digits), so the name stays
+/// bounded and still differs between lists.
+pub fn checks_label(checks: &[String]) -> String {
+    let joined = format!("checks-{}", checks.join("-"));
+    if joined.chars().count() <= 48 {
+        return joined;
+    }
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in checks.join("\n").bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("checks-{h:016x}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,5 +139,25 @@ mod tests {
         assert_eq!(slug(".."), "_.");
         assert_eq!(stem(&["a", "b"]), "a-b");
         assert_eq!(stem(&["../../x", "minstd"]), "_._.._x-minstd");
+    }
+
+    #[test]
+    fn checks_labels() {
+        let l = |c: &[&str]| checks_label(&c.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(l(&["period", "cycle"]), "checks-period-cycle");
+        assert_eq!(
+            stem(&[&l(&["ks-uniform:n=100"]), "minstd"]),
+            "checks-ks-uniform_n_100-minstd"
+        );
+        let long = l(&["ks-uniform:n=1000", "frequency:n=10000", "period", "cycle"]);
+        assert_eq!(long.len(), "checks-".len() + 16);
+        assert_eq!(
+            long,
+            l(&["ks-uniform:n=1000", "frequency:n=10000", "period", "cycle"])
+        );
+        assert_ne!(
+            long,
+            l(&["ks-uniform:n=1001", "frequency:n=10000", "period", "cycle"])
+        );
     }
 }

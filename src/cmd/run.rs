@@ -1,18 +1,27 @@
 //! `run`: the command line turned into a [`RunPlan`], carried out by a [`Session`], with bars
 //! on a terminal, a partial report rewritten after every check, and the report, its CSV table
 //! and its SVG of p-values written at the end.
+//!
+//! SIGINT and SIGTERM are caught (by a thread reading `signal-hook`'s iterator, so no code of
+//! ours runs in a signal handler): the `cmd:` children's process groups are ended, the report
+//! so far is written with `interrupted: true` (and its CSV and SVG beside it), and the process
+//! exits with 130 (SIGINT) or 143 (SIGTERM), the shells' convention of 128 + the signal.
+//! One lock orders every write of the report, so an interrupt never meets a half-written one.
 
 use super::output::{self, Target};
 use super::plan::load_scene;
 use super::progress::Bar;
 use crate::cmd::args::{Correction, FailOn, RunArgs};
-use rngharness::Result;
 use rngharness::check::Progress;
+use rngharness::generator::stream;
 use rngharness::profile::{self, Profile};
 use rngharness::report::{self, Envelope, Format, Report};
-use rngharness::run::{Overrides, RunObserver, RunPlan, Session};
+use rngharness::run::{Overrides, RunObserver, RunPlan, Session, policy};
 use rngharness::scene::Plan;
-use std::sync::Mutex;
+use rngharness::{Error, Result};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// `rngharness run …`.
 pub fn command(args: &RunArgs) -> Result<u8> {
@@ -40,19 +49,58 @@ pub fn command(args: &RunArgs) -> Result<u8> {
             RunPlan::from_profile(Profile::built_in(profile::DEFAULT_PROFILE)?, &overrides)?
         }
     };
-    let session = Session::open(&plan)?;
     let target = Target::resolve(args.json.as_deref(), &args.out, || {
-        let parts = plan.stem_parts();
+        let mut parts = plan.stem_parts();
+        // A run of chosen checks is named for them, not for the profile it borrowed.
+        if !args.checks.is_empty() {
+            parts[0] = output::checks_label(&args.checks);
+        }
         output::stem(&parts.iter().map(String::as_str).collect::<Vec<_>>())
     });
+    match args.source_timeout {
+        Some(t) if !(t.is_finite() && t > 0.0) => {
+            return Err(Error::invalid(
+                "run --source-timeout",
+                format!("must be a positive number of seconds, got {t}"),
+            ));
+        }
+        t => stream::set_read_timeout(t.map(std::time::Duration::from_secs_f64)),
+    }
     let envelope = Envelope::new("run");
+    let mut first = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
+    policy::record_gate(&mut first, &plan.gate);
+    let writer = Arc::new(Writer {
+        state: Mutex::new(State {
+            latest: first,
+            done: false,
+        }),
+        envelope: envelope.clone(),
+        target: target.clone(),
+        regular: target.is_regular_file(),
+        interrupting: AtomicBool::new(false),
+    });
+    catch_interrupts(&writer)?;
+    let result = carry_out(args, &plan, &target, &writer);
+    // An interrupt ends the children, so the run may fail here on a closed stream: leave the
+    // exit to the interrupt, which writes the partial report and exits with 130 / 143.
+    if writer.interrupting.load(Ordering::SeqCst) {
+        loop {
+            std::thread::park();
+        }
+    }
+    result
+}
+
+/// Open the sources, run, write the report; the exit status.
+fn carry_out(args: &RunArgs, plan: &RunPlan, target: &Target, writer: &Writer) -> Result<u8> {
+    // Opening may block (a stalled `cmd:` source): an interrupt here writes the empty report.
+    let session = Session::open(plan)?;
     let show = args.console.show_progress();
     let observer = Console {
         bar: Bar::new(),
         overall: Mutex::new(None),
         show,
-        envelope: &envelope,
-        target: target.path(),
+        writer,
         partial_error: Mutex::new(None),
     };
     let report = session.run(&observer)?;
@@ -63,25 +111,129 @@ pub fn command(args: &RunArgs) -> Result<u8> {
     {
         eprintln!("rngharness: warning: a partial report could not be written: {e}");
     }
-    let json = envelope.wrap(&report).to_json();
-    if let Some(p) = target.path() {
-        for f in Format::SIDE_FILES {
-            if let Some(bytes) = f.render(&report, &envelope) {
-                output::file(&p.with_extension(f.extension()), bytes.as_bytes())?;
-            }
-        }
-        output::file(p, json.as_bytes())?;
-    }
+    let json = {
+        let mut state = writer.lock();
+        state.done = true;
+        writer.write_files(&report)?
+    };
     if !args.console.quiet {
         eprint!("{}", report::console::render(&report));
         if let Some(p) = target.path() {
             eprintln!("report: {}", p.display());
         }
     }
-    if target == Target::Stdout {
+    if *target == Target::Stdout {
         output::stdout(&json)?;
     }
     Ok(report.summary.exit_code)
+}
+
+/// The report so far, and whether the final one is being written.
+struct State {
+    latest: Report,
+    done: bool,
+}
+
+/// Every write of the report goes through here, under one lock.
+struct Writer {
+    state: Mutex<State>,
+    envelope: Envelope,
+    target: Target,
+    /// The target is (or leads to) a regular file: partial reports and side files are
+    /// written; a device or FIFO gets the final document only.
+    regular: bool,
+    /// A signal arrived: the interrupt thread owns the exit.
+    interrupting: AtomicBool,
+}
+
+impl Writer {
+    fn lock(&self) -> std::sync::MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The side files (beside a regular file only) and the JSON file; the JSON text.
+    fn write_files(&self, report: &Report) -> Result<String> {
+        let json = self.envelope.wrap(report).to_json();
+        if let Some(p) = self.target.path() {
+            if self.regular {
+                for f in Format::SIDE_FILES {
+                    if let Some(bytes) = f.render(report, &self.envelope) {
+                        output::file(&p.with_extension(f.extension()), bytes.as_bytes())?;
+                    }
+                }
+            }
+            output::file(p, json.as_bytes())?;
+        }
+        Ok(json)
+    }
+
+    /// A partial report, rewritten in place of the last (a regular file only).
+    fn partial(&self, report: &Report) -> Result<()> {
+        let mut state = self.lock();
+        state.latest = report.clone();
+        match self.target.path() {
+            Some(p) if self.regular && !state.done => {
+                output::file(p, self.envelope.wrap(report).to_json().as_bytes())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// SIGINT (2) or SIGTERM (15) arrived: end the children, write what finished with
+    /// `interrupted: true`, and exit with 128 + the signal.
+    fn interrupted(&self, signal: i32) -> ! {
+        self.interrupting.store(true, Ordering::SeqCst);
+        stream::end_children();
+        let code = u8::try_from(128 + signal).unwrap_or(130);
+        let name = if signal == signal_hook::consts::SIGTERM {
+            "SIGTERM"
+        } else {
+            "SIGINT"
+        };
+        let state = self.lock();
+        if !state.done {
+            let mut report = state.latest.clone();
+            report.partial = true;
+            report.interrupted = true;
+            policy::summarize(&mut report);
+            report.summary.exit_code = code;
+            match self.write_files(&report) {
+                Ok(json) => {
+                    if self.target == Target::Stdout {
+                        let _ = output::stdout(&json);
+                    }
+                    let at = self.target.path().map(Path::display);
+                    match at {
+                        Some(p) => eprintln!(
+                            "rngharness: interrupted by {name}: partial report ({} checks \
+                             finished): {p}",
+                            report.summary.checks
+                        ),
+                        None => eprintln!("rngharness: interrupted by {name}"),
+                    }
+                }
+                Err(e) => eprintln!(
+                    "rngharness: interrupted by {name}; the partial report could not be \
+                     written: {e}"
+                ),
+            }
+        }
+        std::process::exit(i32::from(code));
+    }
+}
+
+/// A thread that waits for SIGINT or SIGTERM and then stops the run through `writer`.
+fn catch_interrupts(writer: &Arc<Writer>) -> Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+        .map_err(|e| Error::io("run: SIGINT/SIGTERM handler", e))?;
+    let writer = Arc::clone(writer);
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            writer.interrupted(signal);
+        }
+    });
+    Ok(())
 }
 
 /// The run on the console: bars on a terminal, the partial report rewritten after each check.
@@ -89,8 +241,7 @@ struct Console<'a> {
     bar: Bar,
     overall: Mutex<Option<indicatif::ProgressBar>>,
     show: bool,
-    envelope: &'a Envelope,
-    target: Option<&'a std::path::Path>,
+    writer: &'a Writer,
     partial_error: Mutex<Option<rngharness::Error>>,
 }
 
@@ -127,9 +278,7 @@ impl RunObserver for Console<'_> {
         }
     }
     fn partial(&self, report: &Report) {
-        if let Some(p) = self.target
-            && let Err(e) = output::file(p, self.envelope.wrap(report).to_json().as_bytes())
-        {
+        if let Err(e) = self.writer.partial(report) {
             let mut slot = self.partial_error.lock().unwrap_or_else(|e| e.into_inner());
             slot.get_or_insert(e);
         }

@@ -46,6 +46,56 @@ pub fn parse_count(text: &str, what: &str) -> Result<u64> {
     }
 }
 
+/// Bytes the KS test of `n` points holds at its peak: one column of 8-byte PIT values per
+/// marginal, and the sort's 8-byte keys for one column at a time.
+pub fn ks_bytes(n: u64, marginals: usize) -> u128 {
+    8 * u128::from(n) * (marginals as u128 + 1)
+}
+
+/// The memory the system says is available (`MemAvailable` of `/proc/meminfo`), if known.
+fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// Bytes in words: `24.0 TB`.
+fn human_bytes(b: u128) -> String {
+    let units = ["bytes", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut v = b as f64;
+    let mut u = 0;
+    while v >= 1000.0 && u + 1 < units.len() {
+        v /= 1000.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{b} bytes")
+    } else {
+        format!("{v:.1} {}", units[u])
+    }
+}
+
+/// Refuse up front a KS run whose columns would not fit in `available` bytes (an allocation
+/// failure aborts the process instead of returning an error). With `available` unknown,
+/// nothing is refused here.
+pub fn check_memory(n: u64, marginals: usize, available: Option<u64>) -> Result<()> {
+    let need = ks_bytes(n, marginals);
+    match available {
+        Some(have) if marginals > 0 && need > u128::from(have) => Err(Error::invalid(
+            "--n",
+            format!(
+                "{n} points need about {} for the KS test ({marginals} marginal columns and \
+                 the sort's keys, 8 bytes a point each), more than the {} available: use a \
+                 smaller --n, or --chi2-only (a histogram only)",
+                human_bytes(need),
+                human_bytes(u128::from(have))
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn emit_pit(args: &SamplerArgs, name: &str, seed: u64) -> Result<u8> {
     let count = parse_count(args.emit_pit.as_deref().unwrap_or("0"), "--emit-pit")?;
     let sampler = sampler::build(name)?;
@@ -104,6 +154,9 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
             }
             let n = parse_count(&args.n, "--n")?;
             let s = sampler::build(name)?;
+            if ks {
+                check_memory(n, s.marginals().len(), available_memory())?;
+            }
             let spec = GeneratorSpec::parse(&args.generator)?;
             let mut g = spec.build(Seed::Exact(seed))?;
             let opts = SamplerOptions { n, ks, chi2, bands };

@@ -94,6 +94,13 @@ pub trait Generator: Send {
     fn take_error(&mut self) -> Option<crate::Error> {
         None
     }
+
+    /// The end of a run on this source: a finite stream's last word on how it ended — an
+    /// error no check took, or a command's non-zero exit status even when no check read its
+    /// output to the end (see `StreamGenerator::close`). Called once, after the last check.
+    fn close(&mut self) -> Option<crate::Error> {
+        None
+    }
 }
 
 impl<G: Generator + ?Sized> Generator for Box<G> {
@@ -136,6 +143,9 @@ impl<G: Generator + ?Sized> Generator for Box<G> {
     }
     fn take_error(&mut self) -> Option<crate::Error> {
         (**self).take_error()
+    }
+    fn close(&mut self) -> Option<crate::Error> {
+        (**self).close()
     }
 }
 

@@ -10,9 +10,18 @@
 //! A finite stream is never rewound. When it ends, `next_word` returns `None` and the check
 //! that needed more reports how many words it needed and had; a read error or a malformed
 //! line ends the stream too, and is kept for [`Generator::take_error`]. A command that exits
-//! with a non-zero status after its output ends is an error as well. On construction the first
-//! word is read ahead, so a missing file, an empty stream or a command that fails at once is
-//! reported before any check starts.
+//! with a non-zero status is an error as well, whether or not a check read its output to the
+//! end: [`Generator::close`] collects the status (see [`StreamGenerator::close`] for the grace
+//! period). On construction the first word is read ahead, so a missing file, an empty stream,
+//! a binary file whose length is not a whole number of words, or a command that fails at once
+//! is reported before any check starts.
+//!
+//! A command runs in its own process group, so the group (the shell and whatever it started)
+//! is ended when the stream is dropped, and [`end_children`] ends every group still running
+//! (the command line calls it on SIGINT/SIGTERM: a child in its own group does not get the
+//! terminal's Ctrl-C). [`set_read_timeout`] bounds how long a read of a command or of stdin
+//! may wait for data (`run --source-timeout`), so a stalled source ends with an error that
+//! names it instead of hanging.
 
 use super::core::Generator;
 use super::uniform::UniformMap;
@@ -20,6 +29,152 @@ use crate::{Error, Result};
 use std::io::{BufRead, BufReader, Read};
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
+use std::time::{Duration, Instant};
+
+/// The process groups of the `cmd:` children still running (their leaders' pids).
+static CHILDREN: Mutex<Vec<u32>> = Mutex::new(Vec::new());
+
+/// The longest a read of a command or of stdin waits for data (`None`: no bound).
+static READ_TIMEOUT: Mutex<Option<Duration>> = Mutex::new(None);
+
+/// How long [`StreamGenerator::close`] waits for a command that is still running to exit by
+/// itself before it is ended: long enough for a shell to finish `…; exit 3` once its output
+/// is written, short enough not to be felt.
+pub const EXIT_GRACE: Duration = Duration::from_millis(200);
+
+/// Bound every later read of a `cmd:` or stdin stream opened from now on, for the whole
+/// process: a read that waits longer than `timeout` for data ends the stream with an error
+/// naming the source (`None`: wait for ever, the default). Files are not bounded (a read of a
+/// file does not stall).
+pub fn set_read_timeout(timeout: Option<Duration>) {
+    *READ_TIMEOUT.lock().unwrap_or_else(|e| e.into_inner()) = timeout;
+}
+
+/// End (SIGKILL) the process group of every `cmd:` child still running. Called on an
+/// interrupt, just before the process exits; streams dropped later find their child gone.
+pub fn end_children() {
+    let groups = std::mem::take(&mut *CHILDREN.lock().unwrap_or_else(|e| e.into_inner()));
+    for pid in groups {
+        kill_group(pid);
+    }
+}
+
+/// SIGKILL the process group led by `pid` (a child spawned with `process_group(0)`).
+fn kill_group(pid: u32) {
+    #[cfg(unix)]
+    if let Ok(pid) = i32::try_from(pid) {
+        let _ = nix::sys::signal::killpg(
+            nix::unistd::Pid::from_raw(pid),
+            nix::sys::signal::Signal::SIGKILL,
+        );
+    }
+    #[cfg(not(unix))]
+    let _ = pid;
+}
+
+fn forget_child(pid: u32) {
+    CHILDREN
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|&p| p != pid);
+}
+
+/// A reader whose reads wait at most `timeout` for data: a thread reads the source in blocks
+/// and hands them over a small bounded channel (so at most a few blocks are read ahead).
+struct TimedReader {
+    rx: Receiver<std::io::Result<Vec<u8>>>,
+    block: Vec<u8>,
+    at: usize,
+    timeout: Duration,
+    ended: bool,
+}
+
+impl TimedReader {
+    fn new(mut inner: impl Read + Send + 'static, timeout: Duration) -> Self {
+        let (tx, rx): (SyncSender<std::io::Result<Vec<u8>>>, _) = sync_channel(4);
+        std::thread::spawn(move || {
+            loop {
+                let mut block = vec![0u8; 1 << 16];
+                match inner.read(&mut block) {
+                    Ok(0) => {
+                        let _ = tx.send(Ok(Vec::new()));
+                        return;
+                    }
+                    Ok(n) => {
+                        block.truncate(n);
+                        if tx.send(Ok(block)).is_err() {
+                            return;
+                        }
+                    }
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        return;
+                    }
+                }
+            }
+        });
+        TimedReader {
+            rx,
+            block: Vec::new(),
+            at: 0,
+            timeout,
+            ended: false,
+        }
+    }
+}
+
+impl Read for TimedReader {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        if self.at == self.block.len() {
+            if self.ended {
+                return Ok(0);
+            }
+            match self.rx.recv_timeout(self.timeout) {
+                Ok(Ok(b)) if b.is_empty() => {
+                    self.ended = true;
+                    return Ok(0);
+                }
+                Ok(Ok(b)) => {
+                    self.block = b;
+                    self.at = 0;
+                }
+                Ok(Err(e)) => return Err(e),
+                Err(RecvTimeoutError::Timeout) => {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::TimedOut,
+                        format!(
+                            "sent no data for {} s (--source-timeout)",
+                            self.timeout.as_secs_f64()
+                        ),
+                    ));
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    self.ended = true;
+                    return Ok(0);
+                }
+            }
+        }
+        let n = out.len().min(self.block.len() - self.at);
+        out[..n].copy_from_slice(&self.block[self.at..self.at + n]);
+        self.at += n;
+        Ok(n)
+    }
+}
+
+/// `inner` buffered, with reads bounded by the process's read timeout if one is set.
+fn buffered(inner: impl Read + Send + 'static) -> Box<dyn BufRead + Send> {
+    let timeout = *READ_TIMEOUT.lock().unwrap_or_else(|e| e.into_inner());
+    match timeout {
+        Some(t) => Box::new(BufReader::with_capacity(
+            1 << 16,
+            TimedReader::new(inner, t),
+        )),
+        None => Box::new(BufReader::with_capacity(1 << 16, inner)),
+    }
+}
 
 /// Where a stream's bytes come from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -174,29 +329,52 @@ impl StreamGenerator {
         let (reader, child): (Box<dyn BufRead + Send>, Option<Child>) = match source {
             Source::File(p) => {
                 let f = std::fs::File::open(p).map_err(|e| Error::io(label.clone(), e))?;
-                if f.metadata().map(|m| m.is_dir()).unwrap_or(false) {
+                let meta = f.metadata().ok();
+                if meta.as_ref().is_some_and(|m| m.is_dir()) {
                     return Err(Error::stream(label, "is a directory, not a file of words"));
+                }
+                // A regular file's length is known: one that is not a whole number of words
+                // is refused here rather than after every check has read it (a FIFO or
+                // device has no length to check; its last word is checked as it is read).
+                if let (Some(m), Format::Binary { width, .. }) = (&meta, format) {
+                    let n = u64::from(width / 8);
+                    if m.is_file() && m.len() % n != 0 {
+                        return Err(Error::stream(
+                            label,
+                            format!(
+                                "is {} bytes long, not a whole number of {n}-byte {} words \
+                                 ({} bytes left over)",
+                                m.len(),
+                                format.name(),
+                                m.len() % n
+                            ),
+                        ));
+                    }
                 }
                 (Box::new(BufReader::with_capacity(1 << 16, f)), None)
             }
-            Source::Stdin => (
-                Box::new(BufReader::with_capacity(1 << 16, std::io::stdin())),
-                None,
-            ),
+            Source::Stdin => (buffered(std::io::stdin()), None),
             Source::Command(cmd) => {
-                let mut child = Command::new("sh")
+                let mut command = Command::new("sh");
+                command
                     .arg("-c")
                     .arg(cmd)
                     .stdin(Stdio::null())
                     .stdout(Stdio::piped())
-                    .stderr(Stdio::inherit())
+                    .stderr(Stdio::inherit());
+                // Its own process group: ended as a whole when the stream is dropped or the
+                // run is interrupted.
+                #[cfg(unix)]
+                std::os::unix::process::CommandExt::process_group(&mut command, 0);
+                let mut child = command
                     .spawn()
                     .map_err(|e| Error::io(format!("{label}: could not start `sh`"), e))?;
+                CHILDREN
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push(child.id());
                 let out = child.stdout.take().expect("stdout was piped");
-                (
-                    Box::new(BufReader::with_capacity(1 << 16, out)),
-                    Some(child),
-                )
+                (buffered(out), Some(child))
             }
         };
         let mut g = StreamGenerator {
@@ -238,20 +416,57 @@ impl StreamGenerator {
     fn finish(&mut self) -> Option<u64> {
         self.ended = true;
         if let Some(mut child) = self.child.take() {
+            forget_child(child.id());
             match child.wait() {
                 Ok(status) if !status.success() => {
-                    let how = match status.code() {
-                        Some(127) => "exited with status 127 (command not found?)".to_string(),
-                        Some(c) => format!("exited with status {c}"),
-                        None => "was killed by a signal".to_string(),
-                    };
-                    return self.fail(format!("{how} after {} words", self.read));
+                    return self.fail(format!(
+                        "{} after {} words",
+                        how_it_ended(status),
+                        self.read
+                    ));
                 }
                 Ok(_) => {}
                 Err(e) => return self.fail(format!("could not wait for it: {e}")),
             }
         }
         None
+    }
+
+    /// The end of the run on this stream: the error it ended with if no check took it, or
+    /// the exit status of a command that no check read to its end. A command still running
+    /// gets [`EXIT_GRACE`] to exit by itself (its output may sit unread in the pipe while the
+    /// shell finishes `…; exit 3`); a non-zero status is an error; one still running after
+    /// that is ended with its group and is not an error (the checks read all they needed).
+    pub fn close(&mut self) -> Option<Error> {
+        if let Some(e) = self.error.take() {
+            return Some(e);
+        }
+        let mut child = self.child.take()?;
+        let pid = child.id();
+        let deadline = Instant::now() + EXIT_GRACE;
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(status)) => break Some(status),
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+                _ => break None,
+            }
+        };
+        kill_group(pid);
+        forget_child(pid);
+        let _ = child.wait();
+        match status {
+            Some(s) if !s.success() => Some(Error::stream(
+                self.label.clone(),
+                format!(
+                    "{} (its output was read for {} words, not to its end)",
+                    how_it_ended(s),
+                    self.words_read().unwrap_or(self.read)
+                ),
+            )),
+            _ => None,
+        }
     }
 
     fn read_word(&mut self) -> Option<u64> {
@@ -268,6 +483,10 @@ impl StreamGenerator {
                         Ok(0) => break,
                         Ok(k) => got += k,
                         Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                        Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {
+                            let read = self.read;
+                            return self.fail(format!("{e} after {read} words"));
+                        }
                         Err(e) => return self.fail(format!("read error: {e}")),
                     }
                 }
@@ -301,6 +520,9 @@ impl StreamGenerator {
                 match self.reader.read_line(&mut self.text) {
                     Ok(0) => return self.finish(),
                     Ok(_) => {}
+                    Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {
+                        return self.fail(format!("{e} after line {}", self.line));
+                    }
                     Err(e) => {
                         return self.fail(format!("read error after line {}: {e}", self.line));
                     }
@@ -323,6 +545,15 @@ impl StreamGenerator {
                 };
             },
         }
+    }
+}
+
+/// A child's exit status in words.
+fn how_it_ended(status: std::process::ExitStatus) -> String {
+    match status.code() {
+        Some(127) => "exited with status 127 (command not found?)".to_string(),
+        Some(c) => format!("exited with status {c}"),
+        None => "was killed by a signal".to_string(),
     }
 }
 
@@ -354,7 +585,10 @@ fn parse_text_value(t: &str, format: Format) -> std::result::Result<u64, String>
 impl Drop for StreamGenerator {
     fn drop(&mut self) {
         // A check that read enough does not wait for a command that would run forever.
+        // The whole group: a shell's own children too.
         if let Some(mut child) = self.child.take() {
+            kill_group(child.id());
+            forget_child(child.id());
             let _ = child.kill();
             let _ = child.wait();
         }
@@ -391,5 +625,8 @@ impl Generator for StreamGenerator {
     }
     fn take_error(&mut self) -> Option<Error> {
         self.error.take()
+    }
+    fn close(&mut self) -> Option<Error> {
+        StreamGenerator::close(self)
     }
 }

@@ -87,7 +87,8 @@ pub struct Summary {
     /// Could not run at all.
     pub error: usize,
     /// 0 nothing failed; 1 a check failed (or was suspect, with `--fail-on suspect`);
-    /// 2 the harness could not do its job (an error, or a check not run for lack of data).
+    /// 2 the harness could not do its job (an error, or a check not run for lack of data);
+    /// 130 / 143 the run was interrupted by SIGINT / SIGTERM (see `Report::interrupted`).
     pub exit_code: u8,
 }
 
@@ -132,6 +133,11 @@ pub struct FamilyGate {
 pub struct Report {
     /// True while the run is still going (or if it died): the report is incomplete.
     pub partial: bool,
+    /// True when SIGINT or SIGTERM stopped the run: the report holds the checks finished by
+    /// then (`partial` is true too) and `summary.exit_code` is 130 (SIGINT) or 143 (SIGTERM).
+    /// Absent from a run that was not interrupted.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
     /// The profile, if one was used.
     pub profile: Option<String>,
     /// The run seed.
@@ -158,6 +164,7 @@ impl Report {
     pub fn new(profile: Option<String>, run_seed: Option<u64>) -> Self {
         Report {
             partial: true,
+            interrupted: false,
             profile,
             run_seed,
             bands: Bands::default(),

@@ -231,9 +231,7 @@ impl RunPlan {
                 ),
             )
         })?;
-        if o.jobs == Some(0) {
-            return Err(Error::invalid("run --jobs", "must be at least 1, got 0"));
-        }
+        check_jobs(o.jobs, "run")?;
         Ok(RunPlan {
             profile: profile.name,
             run_seed: cli_seed.unwrap_or(default_seed),
@@ -255,6 +253,33 @@ impl RunPlan {
         std::iter::once(self.profile.clone())
             .chain(self.sources.iter().map(|s| s.spec.canonical()))
             .collect()
+    }
+}
+
+/// The most worker threads `--jobs` may ask for: 4 × the cores the process may use, and at
+/// least 64. Beyond that, threads only add start-up and scheduling cost (5000 threads took
+/// 65 s for a check that takes a millisecond), so a larger number is taken for a typo.
+pub fn max_jobs() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (4 * cores).max(64)
+}
+
+/// `--jobs` of `command` (`run`, `bench`): `None` (all cores) or 1 ..= [`max_jobs`].
+pub fn check_jobs(jobs: Option<usize>, command: &str) -> Result<Option<usize>> {
+    match jobs {
+        Some(0) => Err(Error::invalid(
+            format!("{command} --jobs"),
+            "must be at least 1, got 0",
+        )),
+        Some(j) if j > max_jobs() => Err(Error::invalid(
+            format!("{command} --jobs"),
+            format!(
+                "must be at most {} (4 × the {} cores, and at least 64), got {j}",
+                max_jobs(),
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            ),
+        )),
+        j => Ok(j),
     }
 }
 
@@ -347,6 +372,25 @@ mod tests {
             ..named(&["minstd"])
         });
         assert!(e.contains("--jobs"), "{e}");
+        let e = err(Overrides {
+            jobs: Some(max_jobs() + 1),
+            ..named(&["minstd"])
+        });
+        assert!(
+            e.contains("--jobs") && e.contains(&format!("at most {}", max_jobs())),
+            "{e}"
+        );
+        assert!(max_jobs() >= 64);
+        assert!(
+            RunPlan::from_profile(
+                smoke(),
+                &Overrides {
+                    jobs: Some(max_jobs()),
+                    ..named(&["minstd"])
+                }
+            )
+            .is_ok()
+        );
         let e = err(Overrides {
             seed: Some("2^64".into()),
             ..named(&["pcg32"])
