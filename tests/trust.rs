@@ -164,7 +164,7 @@ fn a_stream_shorter_than_the_cycle_budget_is_not_run() {
         c["verdict"]["reason"]
             .as_str()
             .unwrap()
-            .contains("ended after 20 words")
+            .contains("needed 16777216 words for the budget, the stream had 20")
     );
     // A budget the stream covers is searched as asked: a pass.
     let o = run_in(

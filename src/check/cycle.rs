@@ -126,9 +126,9 @@ impl Check for CycleCheck {
                 None if found.ended => {
                     let mut o = Outcome::not_run(
                         format!(
-                            "the stream ended after {} words, before the budget of {} words \
-                             (no repeat of the first {} words within them)",
-                            found.words, self.budget, self.window
+                            "needed {} words for the budget, the stream had {} (no repeat \
+                             of the first {} words within them)",
+                            self.budget, found.words, self.window
                         ),
                         used,
                     );
