@@ -19,3 +19,4 @@ mod samplers;
 mod scenes;
 mod spectral;
 mod theory;
+mod trust;
