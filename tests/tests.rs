@@ -4,6 +4,7 @@ mod battery;
 mod battery_structure;
 mod battery_uniformity;
 mod bench_scenes;
+mod calibration;
 mod chi2;
 mod cli;
 mod common;

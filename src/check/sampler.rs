@@ -6,8 +6,8 @@
 //! sampler, a harness that cannot see a bad warp.
 //!
 //! * `sampler-ks`: n points of the sampler; each marginal through its exact CDF; the
-//!   Kolmogorov–Smirnov D_n with the exact finite-n p-value, combined over the marginals by
-//!   Šidák's correction (see [`crate::sampler::ks`] for the statistic, null law, accuracy and
+//!   Kolmogorov–Smirnov D_n with the exact finite-n p-value; the marginals' two-sided
+//!   p-values combined by Šidák's correction, uniform under the null (see [`crate::sampler::ks`] for the statistic, null law, accuracy and
 //!   validity).
 //! * `sampler-chi2`: the same points binned on the domain's chart with constant Jacobian,
 //!   expected counts from the pdf integrated numerically, pooled to expected ≥ 5; Pearson's X²
@@ -130,7 +130,8 @@ impl Check for SamplerCheck {
                     .figure(&format!("p[{}]", m.name), m.p_value);
             }
             o.note(format!(
-                "p-value: the smallest of {} marginal KS tails, Šidák-adjusted",
+                "p-value: the smallest of {} marginal two-sided KS p-values, Šidák-adjusted, \
+                 halved onto the worst marginal's side",
                 k.marginals.len()
             ))
         } else if let Some(c) = &run.chi2 {

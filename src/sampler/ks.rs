@@ -11,9 +11,22 @@
 //!
 //! **p-value**: P(D_n ≥ d) from the exact finite-n distribution ([`crate::stats::ks::pvalue`]:
 //! relative error ≤ 1e-12 up to n = 10^5; above, Pelz–Good to n^(−3/2), ≈ 5e-13 from
-//! n = 10^6), both tails kept (a D_n too *small* is suspicious too). The marginals of one
-//! sampler are combined by Šidák's correction of the smallest tail for m marginals (exact for
-//! independent marginals, conservative otherwise).
+//! n = 10^6), both tails kept (a D_n too *small* is suspicious too).
+//!
+//! **Combined p-value** ([`combine_marginals`]): each marginal's two-sided p₂ = 2·min(p, 1 − p)
+//! (uniform on [0, 1] under the null, since D_n is continuous); the smallest p₂ of the m
+//! marginals, Šidák-adjusted, P = 1 − (1 − p₂,min)^m, is uniform on [0, 1] when the marginals
+//! are independent; it is reported as a one-sided-equivalent p-value with smaller tail P/2 on
+//! the worst marginal's side, so the symmetric bands judge it as they judge any other p-value
+//! (P/2 < `fail` exactly when the two-sided P < 2·`fail`) and its upper tail is uniform too
+//! (the side is a fair coin independent of P). Independence holds for every built-in warp:
+//! their marginals are a polar and an azimuthal coordinate of a law symmetric about the axis
+//! (the pdf depends on θ or r alone), or the two barycentric coordinates (β + γ)² and
+//! γ/(β + γ) of a uniform triangle, independent under the target law whatever the warp's
+//! mapping. Under dependence Šidák is exact for none and conservative for positively
+//! dependent ones. (The earlier rule, Šidák on the smallest one-sided tail, piled a third of
+//! the null p-values on ½: √n·D = 2.5 over 300 seeds.) Calibration:
+//! `tests/calibration.rs`.
 //!
 //! **Invalid when**: a CDF that is not continuous (the KS null law assumes continuity); ties
 //! from a coarse generator (a 31-bit LCG at n ≫ 2^16) make D_n slightly conservative.
@@ -25,7 +38,8 @@
 
 use super::core::MarginalInfo;
 use crate::Result;
-use crate::stats::{PValue, ecdf, ks, pvalue::sidak};
+use crate::stats::kernels::ln_one_minus_exp;
+use crate::stats::{PValue, ecdf, ks};
 use serde::Serialize;
 
 /// Points of the empirical CDF kept for plotting (in PIT space).
@@ -70,7 +84,7 @@ pub struct EcdfPlot {
 pub struct KsResult {
     /// One entry per marginal.
     pub marginals: Vec<MarginalKs>,
-    /// The smallest marginal tail, Šidák-adjusted for the number of marginals.
+    /// The marginals combined ([`combine_marginals`]): uniform under the null.
     pub p_value: PValue,
 }
 
@@ -83,31 +97,46 @@ pub fn ks_columns(cols: &mut [Vec<f64>], infos: &[MarginalInfo]) -> Result<KsRes
         .zip(infos.par_iter())
         .map(|(col, info)| ks_one(col, &info.name, &info.cdf))
         .collect::<Result<Vec<_>>>()?;
-    let worst = marginals
-        .iter()
-        .map(|m| m.p_value)
-        .min_by(|a, b| a.ln_min_tail().total_cmp(&b.ln_min_tail()))
-        .unwrap_or(PValue::from_p(0.5));
     Ok(KsResult {
-        p_value: sidak_deep(&worst, marginals.len()),
+        p_value: combine_marginals(&marginals.iter().map(|m| m.p_value).collect::<Vec<_>>()),
         marginals,
     })
 }
 
-/// Šidák's adjustment, kept finite in the far tail: for a smaller tail t < e^(−30) the
-/// adjusted tail 1 − (1 − t)^m equals m·t to relative error < m·t < 1e-12, and is formed as
-/// ln m + ln t (`stats::pvalue::sidak` exponentiates t first, which underflows below
-/// e^(−745) and would report p = 0 with no logarithm).
-fn sidak_deep(p: &PValue, m: usize) -> PValue {
-    let t = p.ln_min_tail();
-    if m <= 1 || t > -30.0 {
-        return sidak(p, m);
+/// Below this ln p₂ the Šidák adjustment is formed as ln m + ln p₂ (relative error
+/// < m·p₂ < 1e-12), which stays finite below e^(−745) where exponentiating would not.
+const DEEP_LN: f64 = -30.0;
+
+/// The marginals' p-values combined into one that is uniform under the null (module docs):
+/// the smallest two-sided p₂ = 2·min(p, 1 − p), Šidák-adjusted for m marginals,
+/// P = 1 − (1 − p₂)^m, returned as the smaller tail P/2 on the worst marginal's side.
+///
+/// Method: ln P = ln(1 − exp(m·ln_1p(−p₂))) with [`ln_one_minus_exp`], a few ulp relative for
+/// p₂ ≥ e^(−30); below, ln m + ln p₂ (relative error < m·p₂). One marginal is returned
+/// unchanged (P/2 = min(p, 1 − p)); none gives p = ½.
+pub fn combine_marginals(ps: &[PValue]) -> PValue {
+    let Some(worst) = ps
+        .iter()
+        .min_by(|a, b| a.ln_min_tail().total_cmp(&b.ln_min_tail()))
+    else {
+        return PValue::from_p(0.5);
+    };
+    let m = ps.len();
+    if m == 1 {
+        return *worst;
     }
-    let ln_adj = (m as f64).ln() + t;
-    if p.low_p_side() {
-        PValue::from_ln_p(ln_adj)
+    let ln2 = std::f64::consts::LN_2;
+    let ln_p2 = worst.ln_two_sided();
+    let ln_adj = if ln_p2 < DEEP_LN {
+        (m as f64).ln() + ln_p2
     } else {
-        PValue::from_ln_q(ln_adj)
+        ln_one_minus_exp(m as f64 * (-ln_p2.exp()).ln_1p())
+    };
+    let ln_t = (ln_adj - ln2).min(-ln2);
+    if worst.low_p_side() {
+        PValue::from_ln_p(ln_t)
+    } else {
+        PValue::from_ln_q(ln_t)
     }
 }
 

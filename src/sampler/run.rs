@@ -281,7 +281,7 @@ impl SamplerRun {
             }
             let _ = writeln!(
                 s,
-                "  KS (Šidák over {} marginals): p = {}, 1 − p = {:.4e} → {}",
+                "  KS (two-sided, Šidák over {} marginals): p = {}, 1 − p = {:.4e} → {}",
                 k.marginals.len(),
                 format_p(&k.p_value),
                 k.p_value.one_minus_p(),
