@@ -302,7 +302,7 @@ fn fuzz_parsers() {
 }
 
 #[test]
-#[ignore = "20 000 inputs per parser (~minutes): cargo test --release --test tests fuzz -- --ignored"]
+#[ignore = "20 000 inputs per parser (about 2 min in release): cargo test --release --test tests fuzz -- --ignored"]
 fn fuzz_parsers_long() {
     all(LONG_CASES);
 }
