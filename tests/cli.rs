@@ -742,3 +742,103 @@ fn zero_jobs_is_an_error() {
         assert!(stderr(&o).contains(says), "{}", stderr(&o));
     }
 }
+
+/// The verdicts, statistics, p-values, figures and seeds of a run report, without timings.
+fn results(j: &serde_json::Value) -> Vec<serde_json::Value> {
+    j["generators"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| {
+            let mut g = g.clone();
+            for c in g["checks"].as_array_mut().unwrap() {
+                c.as_object_mut().unwrap().remove("seconds");
+            }
+            g
+        })
+        .collect()
+}
+
+#[test]
+fn seed_random_draws_a_seed_every_generator_accepts_and_a_rerun_reproduces_it() {
+    // Before: `--seed random` drew 64 bits and MT19937 refused them (exit 2, "must fit in
+    // 32 bits"), and every LCG refused them too. Now one seed valid for every source is
+    // drawn: below 1000 (the smallest modulus), odd and not a multiple of 5 (coprime to
+    // the moduli of the multiplicative LCGs), and recorded as the run seed.
+    let specs = ["mt19937", "minstd", "randu", "lcg:m=1000,a=3,c=0", "pcg32"];
+    let checks = ["--check", "period", "--check", "ks-uniform:n=1000"];
+    let dir = tempfile::tempdir().unwrap();
+    let mut seeds = std::collections::BTreeSet::new();
+    for _ in 0..3 {
+        let mut args = vec!["run"];
+        args.extend(specs);
+        args.extend(checks);
+        args.extend(["--seed", "random", "--json", "-", "--quiet"]);
+        let o = run_in(dir.path(), &args);
+        assert_ne!(o.status.code(), Some(2), "{}", stderr(&o));
+        let j = json(&o);
+        let n = j["run_seed"].as_u64().expect("the drawn seed is recorded");
+        assert!(
+            n > 0 && n < 1000 && !n.is_multiple_of(2) && !n.is_multiple_of(5),
+            "{n}"
+        );
+        for g in j["generators"].as_array().unwrap() {
+            assert_eq!(g["seed"], n, "{}", g["spec"]);
+        }
+        seeds.insert(n);
+        // `--seed N` reproduces it, and so does `seed=N` in every spec.
+        let n_text = n.to_string();
+        let mut again = vec!["run"];
+        again.extend(specs);
+        again.extend(checks);
+        again.extend(["--seed", &n_text, "--json", "-", "--quiet"]);
+        let r = run_in(dir.path(), &again);
+        assert_eq!(r.status.code(), o.status.code());
+        let rj = json(&r);
+        assert_eq!(rj["run_seed"], n);
+        assert_eq!(results(&rj), results(&j));
+        let seeded: Vec<String> = specs
+            .iter()
+            .map(|s| {
+                let sep = if s.contains(':') { ',' } else { ':' };
+                format!("{s}{sep}seed={n}")
+            })
+            .collect();
+        let mut per_spec: Vec<&str> = vec!["run"];
+        per_spec.extend(seeded.iter().map(String::as_str));
+        per_spec.extend(checks);
+        per_spec.extend(["--json", "-", "--quiet"]);
+        let p = run_in(dir.path(), &per_spec);
+        assert_eq!(p.status.code(), o.status.code());
+        assert_eq!(results(&json(&p)), results(&j));
+    }
+    // The draw is random: three equal draws among the 400 valid seeds have probability
+    // 1/400² = 6e-6.
+    assert!(seeds.len() > 1, "{seeds:?}");
+}
+
+#[test]
+fn seed_random_runs_every_32_bit_generator_and_keeps_a_specs_own_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_in(
+        dir.path(),
+        &[
+            "run",
+            "mt19937",
+            "minstd:seed=7",
+            "--check",
+            "period",
+            "--seed",
+            "random",
+            "--json",
+            "-",
+            "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j = json(&o);
+    let n = j["run_seed"].as_u64().unwrap();
+    assert!(n < 1 << 32, "{n}");
+    assert_eq!(j["generators"][0]["seed"], n);
+    assert_eq!(j["generators"][1]["seed"], 7, "the spec's own seed is kept");
+}

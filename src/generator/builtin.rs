@@ -8,7 +8,7 @@
 
 use super::core::Generator;
 use super::lcg::{LcgParams, pretty_modulus};
-use super::seed::Seed;
+use super::seed::{Seed, SeedSpace};
 use crate::Result;
 use std::fmt;
 
@@ -24,6 +24,10 @@ pub struct BuiltIn {
     pub params: &'static [Param],
     /// The output width in bits, where it is fixed (an `lcg:`'s follows its modulus).
     pub bits: Option<u32>,
+    /// The width of an exact seed (`seed=N`, `--seed N`): 32 for MT19937, 64 for the other
+    /// modern generators; an LCG row's seeds are bounded by its modulus instead (see
+    /// [`BuiltInSpec::seed_space`]).
+    pub seed_bits: u32,
     /// The period as its authors establish it, for generators without LCG structure (an
     /// LCG's period is computed exactly from [`BuiltIn::lcg`] instead).
     pub period: Option<DocumentedPeriod>,
@@ -170,6 +174,19 @@ impl BuiltInSpec {
     /// The LCG structure, for LCG rows.
     pub fn lcg_params(&self) -> Option<LcgParams> {
         self.lcg
+    }
+
+    /// The exact seeds it accepts: below m (and nonzero, coprime to m, for c = 0) for an
+    /// LCG, below 2^[`BuiltIn::seed_bits`] otherwise. `--seed random` draws from these.
+    pub fn seed_space(&self) -> SeedSpace {
+        match self.lcg {
+            Some(p) => SeedSpace {
+                bound: p.m,
+                nonzero: p.c == 0,
+                coprime_to: (p.c == 0).then_some(p.m),
+            },
+            None => SeedSpace::bits(self.generator.seed_bits),
+        }
     }
 
     /// The canonical spec without the seed: the name, then every other value given, in the

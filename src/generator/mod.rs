@@ -33,5 +33,5 @@ pub use builtin::{BuiltIn, BuiltInSpec, DocumentedPeriod, LcgDef, Param, ParamKi
 pub use cycle::CycleSearch;
 pub use lcg::{Lcg, LcgParams};
 pub use registry::GENERATORS;
-pub use seed::Seed;
+pub use seed::{Seed, SeedSpace};
 pub use uniform::UniformMap;

@@ -5,6 +5,8 @@
 use super::builtin::{BuiltIn, BuiltInSpec, DocumentedPeriod, LcgDef, Param, ParamKind};
 use super::core::Generator;
 use super::seed::Seed;
+#[cfg(test)]
+use super::seed::SeedSpace;
 use super::{modern, mt};
 use crate::Result;
 
@@ -15,6 +17,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "Park–Miller Minimal Standard LCG[2^31-1, 16807, 0]; period 2^31-2",
         params: &[SEED],
         bits: Some(31),
+        seed_bits: 64,
         period: None,
         lcg: Some(LcgDef::Fixed {
             m: (1 << 31) - 1,
@@ -29,6 +32,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "Park–Miller–Stockmeyer LCG[2^31-1, 48271, 0]; period 2^31-2",
         params: &[SEED],
         bits: Some(31),
+        seed_bits: 64,
         period: None,
         lcg: Some(LcgDef::Fixed {
             m: (1 << 31) - 1,
@@ -43,6 +47,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "IBM RANDU LCG[2^31, 65539, 0]; period 2^29, triples on 15 planes (known bad)",
         params: &[SEED],
         bits: Some(31),
+        seed_bits: 64,
         period: None,
         lcg: Some(LcgDef::Fixed {
             m: 1 << 31,
@@ -57,6 +62,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "ANSI C example LCG[2^31, 1103515245, 12345]; full period 2^31",
         params: &[SEED],
         bits: Some(31),
+        seed_bits: 64,
         period: None,
         lcg: Some(LcgDef::Fixed {
             m: 1 << 31,
@@ -91,6 +97,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             SEED,
         ],
         bits: None,
+        seed_bits: 64,
         period: None,
         lcg: Some(LcgDef::Given),
         equidistribution: None,
@@ -101,6 +108,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "Mersenne Twister MT19937, 32-bit words (rand_mt)",
         params: &[SEED],
         bits: Some(32),
+        seed_bits: 32,
         period: Some(DocumentedPeriod {
             text: "2^19937 - 1",
             log2: 19937.0,
@@ -109,9 +117,9 @@ pub const GENERATORS: &[BuiltIn] = &[
         lcg: None,
         equidistribution: Some(623),
         build: |g, seed| {
-            Ok(Box::new(
-                mt::Mt19937::new(seed.within(32, g.name())? as u32),
-            ))
+            Ok(Box::new(mt::Mt19937::new(
+                seed.within(g.generator().seed_bits, g.name())? as u32,
+            )))
         },
     },
     BuiltIn {
@@ -119,6 +127,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "Mersenne Twister MT19937-64, 64-bit words (rand_mt)",
         params: &[SEED],
         bits: Some(64),
+        seed_bits: 64,
         period: Some(DocumentedPeriod {
             text: "2^19937 - 1",
             log2: 19937.0,
@@ -126,7 +135,11 @@ pub const GENERATORS: &[BuiltIn] = &[
         }),
         lcg: None,
         equidistribution: Some(311),
-        build: |g, seed| Ok(Box::new(mt::Mt19937_64::new(seed.within(64, g.name())?))),
+        build: |g, seed| {
+            Ok(Box::new(mt::Mt19937_64::new(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
     },
     BuiltIn {
         name: "pcg32",
@@ -142,6 +155,7 @@ pub const GENERATORS: &[BuiltIn] = &[
             },
         ],
         bits: Some(32),
+        seed_bits: 64,
         period: Some(DocumentedPeriod {
             text: "2^64",
             log2: 64.0,
@@ -154,7 +168,7 @@ pub const GENERATORS: &[BuiltIn] = &[
                 .get("stream")
                 .map_or(modern::PCG32_DEFAULT_STREAM, |s| s as u64);
             Ok(modern::boxed(modern::pcg32(
-                seed.within(64, g.name())?,
+                seed.within(g.generator().seed_bits, g.name())?,
                 stream,
             )))
         },
@@ -164,6 +178,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "xoshiro256++, 64-bit words (rand_xoshiro)",
         params: &[SEED],
         bits: Some(64),
+        seed_bits: 64,
         period: Some(DocumentedPeriod {
             text: "2^256 - 1",
             log2: 256.0,
@@ -174,7 +189,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         equidistribution: None,
         build: |g, seed| {
             Ok(modern::boxed(modern::xoshiro256pp(
-                seed.within(64, g.name())?,
+                seed.within(g.generator().seed_bits, g.name())?,
             )))
         },
     },
@@ -183,6 +198,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         description: "SplitMix64, 64-bit words (rand_xoshiro)",
         params: &[SEED],
         bits: Some(64),
+        seed_bits: 64,
         period: Some(DocumentedPeriod {
             text: "2^64",
             log2: 64.0,
@@ -192,7 +208,7 @@ pub const GENERATORS: &[BuiltIn] = &[
         equidistribution: None,
         build: |g, seed| {
             Ok(modern::boxed(modern::splitmix64(
-                seed.within(64, g.name())?,
+                seed.within(g.generator().seed_bits, g.name())?,
             )))
         },
     },
@@ -259,6 +275,32 @@ mod tests {
             assert_eq!(Some(built.bits()), bits, "{}", g.name);
             assert_eq!(built.lcg_params(), spec.lcg_params(), "{}", g.name);
             assert_eq!(built.name(), spec.canonical(), "{}", g.name);
+        }
+    }
+
+    /// The seed space a row states is the one its constructor enforces: the largest seed
+    /// it admits builds, the bound is refused, and a drawn common seed builds every row.
+    #[test]
+    fn seed_spaces_are_what_the_constructors_accept() {
+        let specs = every_row();
+        let spaces: Vec<_> = specs.iter().map(BuiltInSpec::seed_space).collect();
+        for (spec, space) in specs.iter().zip(&spaces) {
+            let name = spec.name();
+            let last = (space.bound - 1) as u64;
+            assert!(spec.build(Seed::Exact(last)).is_ok(), "{name}: {last}");
+            if space.bound <= u64::MAX as u128 {
+                let e = spec.build(Seed::Exact(space.bound as u64)).err();
+                assert!(e.is_some(), "{name}: the bound {} is accepted", space.bound);
+            }
+            assert_eq!(spec.build(Seed::Exact(0)).is_err(), space.nonzero, "{name}");
+        }
+        assert_eq!(spaces[5].bound, 1 << 32, "mt19937 takes 32-bit seeds");
+        for h in [0, 1, 2, u64::MAX, 0x8000_0000, 12345 << 33] {
+            let s = SeedSpace::common(&spaces, h);
+            assert!(spaces.iter().all(|sp| sp.admits(s)), "{h} → {s}");
+            for spec in &specs {
+                assert!(spec.build(Seed::Exact(s)).is_ok(), "{}: {s}", spec.name());
+            }
         }
     }
 }

@@ -5,7 +5,7 @@
 //! a run that starts has nothing left to refuse, and an error names the field and the fix.
 
 use crate::check::{self, Battery, Check, CheckParams};
-use crate::generator::Seed;
+use crate::generator::{Seed, SeedSpace};
 use crate::profile::{DEFAULT_SEED, Profile};
 use crate::report::Correction;
 use crate::scene::Plan;
@@ -192,13 +192,30 @@ impl RunPlan {
                 "stdin can be read only once: name it once",
             ));
         }
-        let cli_seed = o.seed.as_deref().map(parse_seed).transpose()?;
+        let drawn = o.seed.as_deref().map(parse_seed).transpose()?;
+        // `--seed random`: one seed every source without a seed of its own accepts exactly,
+        // so the report's run seed and every generator's seed are that one number, and
+        // `--seed N` (or `seed=N` in each spec) reruns the run exactly.
+        let random = o.seed.as_deref() == Some(RANDOM);
+        let cli_seed = match drawn {
+            Some(h) if random => {
+                let spaces: Vec<SeedSpace> = specs
+                    .iter()
+                    .filter(|s| s.spec_seed().is_none())
+                    .filter_map(seed_space)
+                    .collect();
+                Some(SeedSpace::common(&spaces, h))
+            }
+            other => other,
+        };
         let default_seed = profile.seed.unwrap_or(DEFAULT_SEED);
         let sources = specs
             .into_iter()
             .zip(expectations)
             .map(|(spec, expect)| {
-                let seed = seed_for(&spec, cli_seed, default_seed)?;
+                // A spec's own seed is kept under `--seed random` (it is no conflict).
+                let cli = cli_seed.filter(|_| !(random && spec.spec_seed().is_some()));
+                let seed = seed_for(&spec, cli, default_seed)?;
                 if spec.is_seedable() {
                     // A seed the generator refuses (≥ m, 0 for a multiplicative LCG, beyond 32
                     // bits) is refused here, in its own words; building a seeded built-in is
@@ -258,10 +275,14 @@ impl RunPlan {
     }
 }
 
-/// `--seed`: a number (`12345`, `2^32-1`, `0x…`) or `random` (drawn from the OS's hasher
-/// keys and the process id; recorded in the report as the run seed).
+/// The `--seed` value that draws a seed.
+pub const RANDOM: &str = "random";
+
+/// `--seed`: a number (`12345`, `2^32-1`, `0x…`) or `random` (64 bits drawn from the OS's
+/// hasher keys and the process id; the plan maps them into the seeds every source accepts
+/// and records the result as the run seed).
 pub fn parse_seed(text: &str) -> Result<u64> {
-    if text == "random" {
+    if text == RANDOM {
         use std::hash::{BuildHasher, Hasher};
         let mut h = std::collections::hash_map::RandomState::new().build_hasher();
         h.write_u64(std::process::id() as u64);
@@ -283,6 +304,16 @@ pub fn seed_for(spec: &GeneratorSpec, cli: Option<u64>, default: u64) -> Result<
         return Ok(p.reduce_seed(s));
     }
     Ok(s)
+}
+
+/// The exact seeds `spec` accepts (`None` for a finite stream, which takes no seed): a
+/// built-in's, or the generator's that drives a `pit:` source.
+fn seed_space(spec: &GeneratorSpec) -> Option<SeedSpace> {
+    match spec {
+        GeneratorSpec::BuiltIn(b) => Some(b.seed_space()),
+        GeneratorSpec::Pit { inner, .. } => seed_space(inner),
+        GeneratorSpec::Stream { .. } => None,
+    }
 }
 
 #[cfg(test)]
