@@ -20,13 +20,33 @@ fn fmt_p(c: &crate::report::CheckReport) -> String {
     }
 }
 
+/// The statistic as `name=value`. A count, a period or a linear complexity is an exact
+/// integer: it is printed from the check's figure of the same name when there is one (exact
+/// up to 2^64 and beyond: periods are u128 figures, while the statistic is an f64 that
+/// rounds 2^64 − 59 up to 2^64), else from the f64 when that is exact (an integer below
+/// 2^53). Other values keep six decimals; an integral f64 beyond 2^53 with no exact figure
+/// is printed in scientific notation, which does not claim digits it does not have.
 fn fmt_stat(c: &crate::report::CheckReport) -> String {
-    match &c.outcome.statistic {
-        None => "-".into(),
-        Some(s) if s.value.abs() >= 1e6 && s.value.fract() == 0.0 && s.value < 1.8e19 => {
-            format!("{}={}", s.name, s.value as u64)
+    let Some(s) = &c.outcome.statistic else {
+        return "-".into();
+    };
+    let exact = c.outcome.figures.get(&s.name).and_then(|v| match v {
+        serde_json::Value::Number(n) => {
+            let text = n.to_string();
+            let integer = text.bytes().all(|b| b.is_ascii_digit() || b == b'-');
+            // The figure is the statistic itself, not another value under the same name.
+            let same = n.as_f64().is_some_and(|f| f == s.value);
+            (integer && same).then_some(text)
         }
-        Some(s) => format!("{}={:.6}", s.name, s.value),
+        _ => None,
+    });
+    match exact {
+        Some(text) => format!("{}={text}", s.name),
+        None if s.value.fract() == 0.0 && s.value.abs() <= (1u64 << 53) as f64 => {
+            format!("{}={}", s.name, s.value as i64)
+        }
+        None if s.value.fract() == 0.0 => format!("{}={:.6e}", s.name, s.value),
+        None => format!("{}={:.6}", s.name, s.value),
     }
 }
 
@@ -108,4 +128,50 @@ pub fn render(report: &Report) -> String {
         s.checks, s.pass, s.suspect, s.fail, s.skipped, s.not_run, s.info, s.error, s.exit_code
     );
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::outcome::{Outcome, Statistic};
+    use crate::report::CheckReport;
+
+    fn stat(name: &str, value: f64, figure: Option<u128>) -> String {
+        let mut o = Outcome::new(Verdict::Pass);
+        o.statistic = Some(Statistic {
+            name: name.into(),
+            value,
+        });
+        if let Some(f) = figure {
+            o = o.figure(name, f);
+        }
+        fmt_stat(&CheckReport {
+            id: "check".into(),
+            params: Default::default(),
+            seed: None,
+            seed_kind: "run".into(),
+            outcome: o,
+            seconds: 0.0,
+            replications: Vec::new(),
+            adjusted_p: None,
+        })
+    }
+
+    #[test]
+    fn exact_integers_are_printed_exactly() {
+        // Before: `period=18446744073709551616.000000` for m = 2^64 − 59, a = 2^63: the f64
+        // rounds the period 2^64 − 60 up to 2^64, beyond the modulus.
+        let p = (1u128 << 64) - 60;
+        assert_eq!(
+            stat("period", p as f64, Some(p)),
+            "period=18446744073709551556"
+        );
+        assert_eq!(stat("collisions", 123.0, None), "collisions=123");
+        assert_eq!(stat("Y", 2.07e6, None), "Y=2070000");
+        assert_eq!(stat("chi2", 12.5, None), "chi2=12.500000");
+        // An integral f64 beyond 2^53 with no exact figure claims no exact digits.
+        assert_eq!(stat("period", 2f64.powi(60), None), "period=1.152922e18");
+        // A figure of the same name that is not the statistic is not printed for it.
+        assert_eq!(stat("period", 12.0, Some(13)), "period=12");
+    }
 }
