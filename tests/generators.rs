@@ -269,6 +269,28 @@ proptest! {
         }
     }
 
+    /// Canonical numbers are the shortest exact form and parse back to themselves: near
+    /// powers of two (where `2^k±d` forms win) and anywhere below 2^64.
+    #[test]
+    fn canonical_numbers_round_trip(k in 1u32..=64, off in 0u64..5000, any in any::<u64>(), which in 0u8..3) {
+        let p = 1u128 << k;
+        let v = match which {
+            0 => p.saturating_sub(off as u128),
+            1 => (p + off as u128).min(1 << 64),
+            _ => any as u128,
+        };
+        let text = lcg::pretty_modulus(v);
+        prop_assert_eq!(rngharness::spec::parse_number(&text, "v").unwrap(), v, "{}", text);
+        prop_assert!(text.len() <= v.to_string().len(), "{} is longer than {}", text, v);
+        // A spec with these numbers prints as a spec that parses to itself.
+        if v >= 2 {
+            let spec = format!("lcg:m={text},a=1,c={}", lcg::pretty_modulus(v - 1));
+            let s = GeneratorSpec::parse(&spec).unwrap();
+            prop_assert_eq!(s.canonical(), spec.clone());
+            prop_assert_eq!(GeneratorSpec::parse(&s.canonical()).unwrap(), s);
+        }
+    }
+
     #[test]
     fn lcg_step_equals_naive_formula(k in 2u32..=64, kind in 0u8..3, a in any::<u64>(), c in any::<u64>(), x in any::<u64>(), off in 1u64..1000) {
         let m: u128 = match kind {

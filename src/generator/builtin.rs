@@ -71,9 +71,11 @@ pub enum ParamKind {
     /// An integer below 2^64 (PCG32's stream).
     Word,
     /// An integer up to 2^64, range-checked by the generator's own validation (an LCG's a
-    /// and c: `a=2^64` gets the LCG's message, not a parse error).
+    /// and c: `a=2^64` gets the LCG's message, not a parse error); written back in its
+    /// shortest exact form like a modulus (`a=2^63`, `a=69069`).
     Number,
-    /// A modulus up to 2^64, written back as `2^k`, `2^k-d` or `2^k+d` where it is one.
+    /// A modulus up to 2^64, written back in its shortest exact form: `2^k`, `2^k-d` or
+    /// `2^k+d` where that is shorter than the decimal (`2^31-1`, but `1000`).
     Modulus,
 }
 
@@ -200,8 +202,10 @@ impl BuiltInSpec {
                 let v = self.get(p.key)?;
                 match p.kind {
                     ParamKind::Seed => None,
-                    ParamKind::Modulus => Some(format!("{}={}", p.key, pretty_modulus(v))),
-                    ParamKind::Word | ParamKind::Number => Some(format!("{}={v}", p.key)),
+                    ParamKind::Modulus | ParamKind::Number => {
+                        Some(format!("{}={}", p.key, pretty_modulus(v)))
+                    }
+                    ParamKind::Word => Some(format!("{}={v}", p.key)),
                 }
             })
             .collect();

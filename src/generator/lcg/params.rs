@@ -95,22 +95,70 @@ impl LcgParams {
         s as u64
     }
 
-    /// The canonical spec `lcg:m=…,a=…,c=…` (powers of two written as `2^k`, `2^k-1`, …).
+    /// The canonical spec `lcg:m=…,a=…,c=…`, every number in its shortest exact form
+    /// ([`pretty_modulus`]: `2^32`, `2^31-1`, `69069`, `2^63`).
     pub fn spec(&self) -> String {
-        format!("lcg:m={},a={},c={}", pretty_modulus(self.m), self.a, self.c)
+        format!(
+            "lcg:m={},a={},c={}",
+            pretty_modulus(self.m),
+            pretty_modulus(self.a as u128),
+            pretty_modulus(self.c as u128)
+        )
     }
 }
 
-/// Writes 2^k and 2^k ± small as such, everything else in decimal.
-pub fn pretty_modulus(m: u128) -> String {
-    for k in 2..=64u32 {
-        let p = 1u128 << k;
-        if m == p {
-            return format!("2^{k}");
-        }
-        if m < p && p - m < 1 << 10 {
-            return format!("2^{k}-{}", p - m);
+/// The shortest exact text for `v` in the spec grammar's number syntax: decimal, `2^k`,
+/// `2^k-d` or `2^k+d` (with 2^k the power of two just below or just above `v`), decimal
+/// when it is not longer. `2^31-1` and `2^32` are shorter than their decimals; `2` is not
+/// written `2^2-2` (it used to be: every m within 2^10 below a power of two was), nor 65539
+/// `2^16+3`. The text parses back to `v` (a property test in `tests/generators.rs`).
+pub fn pretty_modulus(v: u128) -> String {
+    let decimal = v.to_string();
+    if v < 2 {
+        return decimal;
+    }
+    let k = 127 - v.leading_zeros();
+    let below = 1u128 << k;
+    let mut candidates = vec![if v == below {
+        format!("2^{k}")
+    } else {
+        format!("2^{k}+{}", v - below)
+    }];
+    if k < 127 && v != below {
+        candidates.push(format!("2^{}-{}", k + 1, (below << 1) - v));
+    }
+    candidates
+        .into_iter()
+        .filter(|c| c.len() < decimal.len())
+        .min_by_key(String::len)
+        .unwrap_or(decimal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_take_their_shortest_exact_form() {
+        // Before: 2 was `2^2-2`, 1000 `2^10-24`, 1020 `2^10-4`.
+        for (v, text) in [
+            (0u128, "0"),
+            (1, "1"),
+            (2, "2"),
+            (1000, "1000"),
+            (1020, "1020"),
+            (65539, "65539"),
+            (69069, "69069"),
+            (1 << 31, "2^31"),
+            ((1 << 31) - 1, "2^31-1"),
+            (1 << 32, "2^32"),
+            ((1 << 64) - 59, "2^64-59"),
+            (1 << 63, "2^63"),
+            ((1 << 40) + 5, "2^40+5"),
+            (1_000_000_007, "1000000007"),
+            (1 << 64, "2^64"),
+        ] {
+            assert_eq!(pretty_modulus(v), text, "{v}");
         }
     }
-    m.to_string()
 }
