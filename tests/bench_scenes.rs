@@ -373,3 +373,61 @@ fn default_bench_on_every_scene() {
         }
     }
 }
+
+/// `bench` on one generator, JSON on stdout: the exit status and the report.
+fn gated(scene: &str, generator: &str, extra: &[&str]) -> (Option<i32>, serde_json::Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec![
+        "bench",
+        "--scene",
+        scene,
+        "--gen",
+        generator,
+        "--seeds",
+        "16",
+        "--max-samples",
+        "512",
+        "--seed",
+        "1",
+        "--json",
+        "-",
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    let out = bin(dir.path(), &args);
+    let v = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("{e}: {}", String::from_utf8_lossy(&out.stderr));
+    });
+    (out.status.code(), v)
+}
+
+#[test]
+fn bench_fails_a_biased_configuration_and_passes_an_unbiased_one() {
+    // Before, `bench` exited 0 whatever it measured. RANDU on the lattice trap converges to
+    // 2 instead of 1 (its triples lie on the planes the integrand peaks on): fail, exit 1.
+    let (code, v) = gated("lattice-trap", "randu", &[]);
+    assert_eq!(code, Some(1), "{v}");
+    let c = &v["configs"][0];
+    assert!(c["bias_z"].as_f64().unwrap() > 5.0, "{c}");
+    assert_eq!(c["verdict"]["kind"], "fail", "{c}");
+    assert!(v["gate"].as_str().unwrap().contains("5 standard errors"));
+    // MT19937 converges to 1: pass, exit 0 (with 16 seeds the false-alarm rate is 1.6e-4;
+    // the seed is fixed, so the test is deterministic).
+    let (code, v) = gated("lattice-trap", "mt19937", &[]);
+    assert_eq!(code, Some(0), "{v}");
+    for c in v["configs"].as_array().unwrap() {
+        assert_eq!(c["verdict"]["kind"], "pass", "{c}");
+    }
+    // Zero variance (the furnace at fixed depth with cosine sampling) is judged on its bias,
+    // not on a z made of rounding noise: it passes.
+    let (code, v) = gated("furnace", "mt19937", &[]);
+    assert_eq!(code, Some(0), "{v}");
+    assert!(
+        v["configs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["zero_variance"] == true && c["verdict"]["kind"] == "pass"),
+        "{v}"
+    );
+}

@@ -43,6 +43,7 @@ use serde::Serialize;
 pub use estimators::{Estimator, Strategy};
 
 use crate::generator::Seed;
+use crate::outcome::Verdict;
 use crate::spec::GeneratorSpec;
 use crate::{Error, Result};
 
@@ -213,6 +214,9 @@ pub struct ConfigResult {
     pub equal_time: Option<EqualTime>,
     /// Every point.
     pub points: Vec<Point>,
+    /// Pass or fail by the bias gate (`bench_exit` of the run layer's policy sets it; `None`
+    /// until judged).
+    pub verdict: Option<Verdict>,
 }
 
 /// The bench's report; this struct is its JSON schema.
@@ -236,6 +240,8 @@ pub struct BenchReport {
     pub wall_s: f64,
     /// One entry per configuration.
     pub configs: Vec<ConfigResult>,
+    /// The rule the verdicts follow, in words (set with them).
+    pub gate: Option<String>,
 }
 
 /// Progress of a bench, in paths.
@@ -354,6 +360,7 @@ pub fn run(cfg: &BenchConfig, progress: &dyn BenchProgress) -> Result<BenchRepor
         equal_time_budget_s: budget,
         wall_s,
         configs,
+        gate: None,
     })
 }
 
@@ -447,6 +454,7 @@ fn summarise(generator: String, strategy: &str, exact: f64, points: Vec<Point>) 
         zero_variance,
         equal_time: None,
         points,
+        verdict: None,
     }
 }
 
@@ -631,7 +639,7 @@ pub fn summary_text(r: &BenchReport) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<14} {:<11} {:>8} {:>11} {:>10} {:>8} {:>11} {:>12} {:>11}",
+        "{:<14} {:<11} {:>8} {:>11} {:>10} {:>8} {:>11} {:>12} {:>11}  verdict",
         "generator",
         "strategy",
         "slope",
@@ -646,7 +654,7 @@ pub fn summary_text(r: &BenchReport) -> String {
     for c in &r.configs {
         let _ = writeln!(
             s,
-            "{:<14} {:<11} {:>8} {:>11.3e} {:>10.2e} {:>8} {:>11} {:>12} {:>11.3e}",
+            "{:<14} {:<11} {:>8} {:>11.3e} {:>10.2e} {:>8} {:>11} {:>12} {:>11.3e}  {}",
             c.generator,
             c.strategy,
             if c.zero_variance {
@@ -664,7 +672,8 @@ pub fn summary_text(r: &BenchReport) -> String {
             c.equal_time
                 .as_ref()
                 .map_or("-".into(), |e| format!("{:.3e}", e.rmse)),
-            c.paths_per_s
+            c.paths_per_s,
+            c.verdict.as_ref().map_or("-", Verdict::label)
         );
     }
     if let Some(b) = r.equal_time_budget_s {
@@ -673,6 +682,9 @@ pub fn summary_text(r: &BenchReport) -> String {
             "equal-time budget: {b:.3e} s per estimate; wall {:.2} s",
             r.wall_s
         );
+    }
+    if let Some(g) = &r.gate {
+        let _ = writeln!(s, "gate: {g}");
     }
     s
 }

@@ -9,7 +9,8 @@ use rngharness::report::Envelope;
 use rngharness::{Error, Result};
 use std::path::PathBuf;
 
-/// Run the `bench` command; returns the exit status (0; errors exit 2 through the caller).
+/// Run the `bench` command; returns the exit status (1 when a configuration's bias fails the
+/// gate of `run::policy::bench_exit`, else 0; errors exit 2 through the caller).
 pub fn command(args: &BenchArgs) -> Result<u8> {
     let scene = Estimator::parse(&args.scene)?;
     let mut cfg = BenchConfig::new(scene);
@@ -30,7 +31,7 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
         .build()
         .map_err(|e| Error::Other(format!("bench: thread pool: {e}")))?;
     let show = args.console.show_progress();
-    let report = if show {
+    let mut report = if show {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(
             indicatif::ProgressStyle::with_template(
@@ -47,6 +48,7 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
     } else {
         pool.install(|| bench::run(&cfg, &NoBenchProgress))?
     };
+    let code = rngharness::run::policy::bench_exit(&mut report);
     let json = Envelope::new("bench").wrap(&report).to_json();
     let base = args.out.join(format!("bench-{}", scene.name()));
     let path = |ext: &str| PathBuf::from(format!("{}{ext}", base.display()));
@@ -63,5 +65,5 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
     if !args.console.quiet {
         eprint!("{}", bench::summary_text(&report));
     }
-    Ok(0)
+    Ok(code)
 }

@@ -19,6 +19,7 @@
 //! [`Bands`]: crate::stats::Bands
 
 use super::plan::{Expect, FamilyWise, Gate, RunPlan};
+use crate::bench::BenchReport;
 use crate::outcome::Verdict;
 use crate::report::{FamilyGate, Report, Summary};
 use crate::scene::Plan;
@@ -144,6 +145,44 @@ pub fn lattice_exit(verdicts: &[Verdict]) -> u8 {
 /// `plan`: 1 when the scene's requirements cannot all be met, else 0.
 pub fn plan_exit(plan: &Plan) -> u8 {
     u8::from(!plan.adequate())
+}
+
+/// `bench`'s gate: a configuration fails when its bias at the largest sample count is more
+/// than this many standard errors from 0.
+///
+/// With S seeds per point, bias/se of an unbiased estimator follows Student's t with S − 1
+/// degrees of freedom (for estimates close to normal, as means of n ≥ 16 paths are), so a
+/// good generator fails a configuration with probability P(|t| > 5): 2.1e-5 at the default
+/// S = 32, 1.6e-4 at S = 16, 1.6e-3 at S = 8 (numerical integration of the t density).
+/// RANDU on `lattice-trap` converges to 2 instead of 1 (hundreds of standard errors).
+pub const BENCH_BIAS_Z_LIMIT: f64 = 5.0;
+
+/// `bench`: judge every configuration by the bias gate ([`BENCH_BIAS_Z_LIMIT`]), record the
+/// verdicts and the rule in the report, and return 1 when one failed, else 0. A
+/// zero-variance configuration (its standard error is rounding noise) fails when its bias
+/// exceeds rounding, 1e-9 relative to the exact value. A NaN bias fails.
+pub fn bench_exit(report: &mut BenchReport) -> u8 {
+    report.gate = Some(format!(
+        "fail when |bias| > {BENCH_BIAS_Z_LIMIT} standard errors at the largest n (false alarm \
+         for an unbiased estimator: P(|t_(S-1)| > {BENCH_BIAS_Z_LIMIT}), 2.1e-5 at S = 32); \
+         zero variance: when |bias| > 1e-9 relative"
+    ));
+    let mut code = 0;
+    for c in &mut report.configs {
+        // Zero variance (within rounding): the standard error is rounding noise, so z is
+        // meaningless there and the bias itself is judged.
+        let biased = match c.bias_z {
+            Some(z) if !c.zero_variance => z.is_nan() || z.abs() > BENCH_BIAS_Z_LIMIT,
+            _ => c.bias.is_nan() || c.bias.abs() > 1e-9 * c.exact.abs().max(1.0),
+        };
+        c.verdict = Some(if biased {
+            code = 1;
+            Verdict::Fail
+        } else {
+            Verdict::Pass
+        });
+    }
+    code
 }
 
 #[cfg(test)]
