@@ -44,7 +44,8 @@ type Range2 = (f64, f64);
 
 /// The zoom window of the pair plot and the lattice lines in it: for an LCG, a strip 6 line
 /// spacings wide across the lines of its shortest dual vector h (lag k: the lattice of
-/// a^k mod m); for other generators the strip u ∈ [0, 2^−12), the width of MINSTD's.
+/// a^k mod m); for other generators the strip u ∈ [0, 2^−12), near the width of MINSTD's
+/// (6/16807 ≈ 2^−11.5, for h = (16807, −1)) but not equal to it.
 fn zoom_window(spec_lattice: Option<&SpectralReport>) -> (Range2, Range2, Option<Vec<i128>>) {
     match spec_lattice.and_then(|r| r.dims.first()) {
         Some(d) => {

@@ -842,3 +842,34 @@ fn seed_random_runs_every_32_bit_generator_and_keeps_a_specs_own_seed() {
     assert_eq!(j["generators"][0]["seed"], n);
     assert_eq!(j["generators"][1]["seed"], 7, "the spec's own seed is kept");
 }
+
+#[test]
+fn mt19937_fails_linear_complexity_from_the_bits_list_and_the_profiles_state() {
+    // L = 19937 against N/2: the lower tail P(L ≤ 19937) = 2^(39874−N)·2/3 is below the
+    // fail band 1e-10 from N = 39907 = 2·19937 + 33, not before. `list` and the profiles'
+    // comments said 39 907 and 39 874; both now state the first failing N, checked here.
+    let dir = tempfile::tempdir().unwrap();
+    let verdict = |bits: u32| {
+        let check = format!("linear-complexity:bits={bits}");
+        let o = run_in(
+            dir.path(),
+            &[
+                "run", "mt19937", "--check", &check, "--json", "-", "--quiet",
+            ],
+        );
+        let j = json(&o);
+        let c = &j["generators"][0]["checks"][0];
+        assert_eq!(c["statistic"]["value"], 19937.0, "{c}");
+        c["verdict"]["kind"].as_str().unwrap().to_string()
+    };
+    assert_eq!(verdict(39906), "suspect");
+    assert_eq!(verdict(39907), "fail");
+    let list = String::from_utf8(run_in(dir.path(), &["list"]).stdout).unwrap();
+    assert!(list.contains("from N ≥ 39907"), "{list}");
+    for toml in [
+        include_str!("../src/profiles/smoke.toml"),
+        include_str!("../src/profiles/standard.toml"),
+    ] {
+        assert!(toml.contains("39 907") && !toml.contains("39 874"));
+    }
+}

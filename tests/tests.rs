@@ -7,6 +7,7 @@ mod bench_scenes;
 mod chi2;
 mod cli;
 mod common;
+mod examples;
 mod generators;
 mod ks;
 mod layers;

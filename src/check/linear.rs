@@ -90,7 +90,7 @@ pub const CATALOG: &[CheckInfo] = &[
     CheckInfo {
         id: "linear-complexity",
         description: "linear complexity (Berlekamp–Massey) of one bit of N successive words, \
-                      exact law around N/2; catches MT19937 (L = 19937) from N ≥ 39907",
+                      exact law around N/2; catches MT19937 (L = 19937) from N ≥ 39907 = 2·19937 + 33",
         params: "bits=N (words, one bit each; default 2^16), bit=B (from the top of the \
                  declared width; default 0)",
         build: |p| boxed(LinearComplexityCheck::from_params(p)),
