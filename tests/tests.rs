@@ -9,6 +9,7 @@ mod calibration;
 mod chi2;
 mod cli;
 mod common;
+mod examples;
 mod fuzz;
 mod gating;
 mod generators;

@@ -8,7 +8,7 @@
 
 use super::core::Generator;
 use super::lcg::{LcgParams, pretty_modulus};
-use super::seed::Seed;
+use super::seed::{Seed, SeedSpace};
 use crate::Result;
 use std::fmt;
 
@@ -24,6 +24,10 @@ pub struct BuiltIn {
     pub params: &'static [Param],
     /// The output width in bits, where it is fixed (an `lcg:`'s follows its modulus).
     pub bits: Option<u32>,
+    /// The width of an exact seed (`seed=N`, `--seed N`): 32 for MT19937, 64 for the other
+    /// modern generators; an LCG row's seeds are bounded by its modulus instead (see
+    /// [`BuiltInSpec::seed_space`]).
+    pub seed_bits: u32,
     /// The period as its authors establish it, for generators without LCG structure (an
     /// LCG's period is computed exactly from [`BuiltIn::lcg`] instead).
     pub period: Option<DocumentedPeriod>,
@@ -67,9 +71,11 @@ pub enum ParamKind {
     /// An integer below 2^64 (PCG32's stream).
     Word,
     /// An integer up to 2^64, range-checked by the generator's own validation (an LCG's a
-    /// and c: `a=2^64` gets the LCG's message, not a parse error).
+    /// and c: `a=2^64` gets the LCG's message, not a parse error); written back in its
+    /// shortest exact form like a modulus (`a=2^63`, `a=69069`).
     Number,
-    /// A modulus up to 2^64, written back as `2^k`, `2^k-d` or `2^k+d` where it is one.
+    /// A modulus up to 2^64, written back in its shortest exact form: `2^k`, `2^k-d` or
+    /// `2^k+d` where that is shorter than the decimal (`2^31-1`, but `1000`).
     Modulus,
 }
 
@@ -172,6 +178,19 @@ impl BuiltInSpec {
         self.lcg
     }
 
+    /// The exact seeds it accepts: below m (and nonzero, coprime to m, for c = 0) for an
+    /// LCG, below 2^[`BuiltIn::seed_bits`] otherwise. `--seed random` draws from these.
+    pub fn seed_space(&self) -> SeedSpace {
+        match self.lcg {
+            Some(p) => SeedSpace {
+                bound: p.m,
+                nonzero: p.c == 0,
+                coprime_to: (p.c == 0).then_some(p.m),
+            },
+            None => SeedSpace::bits(self.generator.seed_bits),
+        }
+    }
+
     /// The canonical spec without the seed: the name, then every other value given, in the
     /// row's order (`minstd`, `pcg32:stream=5`, `lcg:m=2^32,a=69069,c=1`).
     pub fn canonical(&self) -> String {
@@ -183,8 +202,10 @@ impl BuiltInSpec {
                 let v = self.get(p.key)?;
                 match p.kind {
                     ParamKind::Seed => None,
-                    ParamKind::Modulus => Some(format!("{}={}", p.key, pretty_modulus(v))),
-                    ParamKind::Word | ParamKind::Number => Some(format!("{}={v}", p.key)),
+                    ParamKind::Modulus | ParamKind::Number => {
+                        Some(format!("{}={}", p.key, pretty_modulus(v)))
+                    }
+                    ParamKind::Word => Some(format!("{}={v}", p.key)),
                 }
             })
             .collect();
