@@ -1,24 +1,8 @@
 //! The command line: acceptance values of the period check, the default job, `gen`, streams,
 //! and every kind of bad input (exit 2, a message naming the input, no file left behind).
 
-use crate::common::pipe_into;
-use std::process::{Command, Output, Stdio};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
-}
-
-fn run_in(dir: &std::path::Path, args: &[&str]) -> Output {
-    bin()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use crate::common::{bin, pipe_into, run_in, stderr};
+use std::process::{Output, Stdio};
 
 fn json(o: &Output) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {

@@ -40,3 +40,22 @@ pub fn pipe_into(args: &[&str], bytes: &[u8]) -> (std::process::Output, serde_js
     let j = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
     (o, j)
 }
+
+/// The binary under test.
+pub fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rngharness"))
+}
+
+/// Run the binary with `args` in `dir` and wait for it.
+pub fn run_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    bin()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+/// What the binary printed on stderr.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}

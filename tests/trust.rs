@@ -1,25 +1,10 @@
 //! What a run may be trusted with: paths it must not destroy, report names that say what
 //! ran, sources that fail loudly, bounded resources and clean interrupts.
 
+use crate::common::{bin, run_in, stderr};
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
-}
-
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 #[test]
 fn json_to_a_device_a_fifo_or_a_symlink_keeps_what_the_path_names() {
