@@ -5,7 +5,6 @@
 
 use crate::common::root;
 use rngharness::stats::{chi2, ks, smirnov};
-use std::process::Command;
 
 /// The target: relative error of every value and every ln.
 const TOL: f64 = 1e-13;
@@ -99,7 +98,7 @@ fn dist_command(r: &Row) -> [f64; 4] {
         "chi2" => ("--df", "--x"),
         _ => ("--n", "--d"),
     };
-    let o = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let o = crate::common::bin()
         .args(["dist", &r.dist, pname, &r.param, xname, &r.point])
         .output()
         .unwrap();
@@ -162,10 +161,7 @@ fn dist_refuses_what_its_help_excludes() {
         ),
         (&["dist", "chi2", "--df", "1", "--x", "inf"][..], "--x"),
     ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_rngharness"))
-            .args(args)
-            .output()
-            .unwrap();
+        let o = crate::common::bin().args(args).output().unwrap();
         let e = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
         assert!(e.contains(names), "{args:?}: {e}");

@@ -10,7 +10,7 @@ use crate::common::pipe_into;
 use std::process::{Command, Output};
 
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    crate::common::bin()
 }
 
 fn run(args: &[&str]) -> (Output, serde_json::Value) {

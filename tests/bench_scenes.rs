@@ -4,8 +4,6 @@
 //! false-alarm rates below are the probabilities, over seeds, that a correct estimator fails.
 //! Heavier runs are `#[ignore]`d: `cargo test --release -- --ignored bench_scenes`.
 
-use std::process::Command;
-
 use rngharness::bench::{self, BenchConfig, BenchReport, Estimator, NoBenchProgress, Strategy};
 use rngharness::generator::Seed;
 use rngharness::spec::GeneratorSpec;
@@ -237,7 +235,7 @@ fn deterministic_given_the_seed() {
 }
 
 fn bin(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    crate::common::bin()
         .current_dir(dir)
         .args(args)
         .output()

@@ -43,7 +43,7 @@ fn the_committed_smoke_report_is_current() {
         }
     }
     let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let out = crate::common::bin()
         .args(&args)
         .args(["--json", "-", "--quiet"])
         .current_dir(dir.path())
@@ -84,13 +84,13 @@ fn the_readme_stream_example_works_and_states_the_words_smoke_reads() {
     assert!(readme.contains(gen_line) && readme.contains(run_line));
     let dir = tempfile::tempdir().unwrap();
     let file = std::fs::File::create(dir.path().join("words.bin")).unwrap();
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let status = crate::common::bin()
         .args(["gen", "mt19937", "--count", "2^25", "--format", "bin"])
         .stdout(file)
         .status()
         .unwrap();
     assert!(status.success());
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let out = crate::common::bin()
         .args(["run", "file:words.bin,u32le", "--json", "-", "--quiet"])
         .current_dir(dir.path())
         .output()

@@ -3,11 +3,10 @@
 //! `--fail-on suspect`, `--replicate`, `--profile-file`.
 
 use serde_json::Value;
-use std::process::Command;
 
 /// Run the binary in `dir` with `args` and `--json - --quiet`: exit status and report.
 fn run_in(dir: &std::path::Path, args: &[&str]) -> (i32, Value) {
-    let o = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let o = crate::common::bin()
         .args(args)
         .args(["--json", "-", "--quiet", "--no-progress"])
         .current_dir(dir)
@@ -161,7 +160,7 @@ fn bands_and_fail_on_suspect_both_ways() {
     let (code, _) = run_args(&with(&["pcg32"], &[]));
     assert_eq!(code, 0);
     // Bands out of order are refused, naming the flags.
-    let o = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let o = crate::common::bin()
         .args([
             "run",
             "pcg32",
@@ -228,7 +227,7 @@ fn profile_file_runs_and_its_name_cannot_escape_the_folder() {
     )
     .unwrap();
     let out = dir.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let o = crate::common::bin()
         .args(["run", "--profile-file"])
         .arg(&profile)
         .arg("--out")

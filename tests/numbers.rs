@@ -1,11 +1,11 @@
 //! The command line's numbers: one count syntax (decimal, `0x…`, `2^k±d`, `1e6`) for every
 //! count option, and negative numbers reaching the range checks instead of clap's parser.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn run(args: &[&str]) -> Output {
     let dir = tempfile::tempdir().unwrap();
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    crate::common::bin()
         .args(args)
         .current_dir(dir.path())
         .output()

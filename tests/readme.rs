@@ -3,7 +3,6 @@
 //! profiles name every row once (and nothing else).
 
 use std::collections::BTreeSet;
-use std::process::Command;
 
 fn readme() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
@@ -32,7 +31,7 @@ fn first_column(text: &str, header: &str) -> Vec<String> {
 
 #[test]
 fn catalog_matches_the_registries() {
-    let out = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let out = crate::common::bin()
         .args(["list", "--markdown"])
         .output()
         .unwrap();

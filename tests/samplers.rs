@@ -431,7 +431,7 @@ fn samples_from_another_program_pass_and_fail_the_wrong_pdf() {
         assert!(smaller_tail(&p) < CONTROL_P, "{}", bad.summary());
     }
     // Through the command line: exit 0, then 1; JSON on stdout.
-    let out = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let out = crate::common::bin()
         .args(["sampler", "--file"])
         .arg(&path)
         .args(["--pdf", "cosine-hemisphere", "--json", "-", "--out"])
@@ -448,7 +448,7 @@ fn samples_from_another_program_pass_and_fail_the_wrong_pdf() {
     assert_eq!(j["verdict"]["kind"], "pass");
     assert_eq!(j["run"]["n"], 20_000);
     assert_eq!(j["figures"].as_array().unwrap().len(), 2);
-    let out = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let out = crate::common::bin()
         .args(["sampler", "-q", "--no-svg", "--file"])
         .arg(&path)
         .args(["--pdf", "uniform-hemisphere", "--out"])
@@ -556,7 +556,7 @@ fn samples_outside_the_support_fail_and_never_pass() {
 }
 
 fn cli(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    crate::common::bin()
         .arg("sampler")
         .args(args)
         .output()
@@ -847,7 +847,7 @@ fn specs_and_catalog() {
 #[test]
 fn emitted_pit_words_are_the_pit_stream() {
     // `--emit-pit N` writes the top 32 bits of each 53-bit PIT word, little-endian.
-    let o = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    let o = crate::common::bin()
         .args([
             "sampler",
             "cosine-hemisphere",
@@ -934,12 +934,12 @@ fn control_fails_warp_passes(serial: impl Fn(&str) -> std::process::Output) {
 #[test]
 fn emitted_pit_stream_into_the_battery() {
     let serial = |name: &str| {
-        let mut emit = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+        let mut emit = crate::common::bin()
             .args(["sampler", name, "--emit-pit", "400000", "--seed", "5489"])
             .stdout(std::process::Stdio::piped())
             .spawn()
             .unwrap();
-        let out = Command::new(env!("CARGO_BIN_EXE_rngharness"))
+        let out = crate::common::bin()
             .args(["run", "stdin:u32le", "--check", "serial:n=100000,t=2,d=64"])
             .args(["--json", "-", "--no-progress", "-q"])
             .stdin(emit.stdout.take().unwrap())
@@ -956,7 +956,7 @@ fn emitted_pit_stream_into_the_battery() {
 #[test]
 fn pit_spec_into_the_battery() {
     let serial = |name: &str| {
-        Command::new(env!("CARGO_BIN_EXE_rngharness"))
+        crate::common::bin()
             .args(["run", &format!("pit:{name}@mt19937:seed=5489")])
             .args(["--check", "serial:n=100000,t=2,d=64"])
             .args(["--json", "-", "--no-progress", "-q"])

@@ -3,7 +3,7 @@
 use std::process::{Command, Output};
 
 fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rngharness"))
+    crate::common::bin()
 }
 
 fn plan(scene: &str) -> (Output, serde_json::Value) {
