@@ -9,25 +9,6 @@ use rngharness::stats::{chi2, ks, smirnov};
 /// The target: relative error of every value and every ln.
 const TOL: f64 = 1e-13;
 
-/// Points still beyond the target, each with the bound it meets today (so a regression still
-/// fails) and why: (distribution, parameter, point, field, bound).
-/// * KS n = 45, d = 0.3247: the sf (1e-4) is 1 − cdf of the Durbin matrix, so it carries
-///   the cdf's ~1e-15 absolute error, 1.5e-11 relative, and so does ln cdf = ln(1 − sf); a
-///   directly computed upper tail is needed there.
-/// * KS n = 296, d = 0.8286: sf = 1.2e-225 is exp of ln sf = −517.87, whose ulp is 1.1e-13;
-///   a double log cannot carry the value closer (ln cdf = −sf inherits it).
-const OPEN: &[(&str, &str, &str, usize, f64)] = &[
-    ("ks", "45", "0.3246956088", 2, 2e-11),
-    ("ks", "296", "0.8286241816", 1, 2e-13),
-    ("ks", "296", "0.8286241816", 2, 2e-13),
-];
-
-fn tolerance(r: &Row, field: usize) -> f64 {
-    OPEN.iter()
-        .find(|o| o.0 == r.dist && o.1 == r.param && o.2 == r.point && o.3 == field)
-        .map_or(TOL, |o| o.4)
-}
-
 struct Row {
     dist: String,
     param: String,
@@ -67,12 +48,11 @@ fn library(r: &Row) -> [f64; 4] {
     match r.dist.as_str() {
         "ks" => {
             let n = r.param.parse().unwrap();
-            let p = ks::pvalue(n, x).unwrap();
             [
                 ks::cdf(n, x).unwrap(),
                 ks::sf(n, x).unwrap(),
-                p.ln_one_minus_p(),
-                p.ln_p(),
+                ks::ln_cdf(n, x).unwrap(),
+                ks::ln_sf(n, x).unwrap(),
             ]
         }
         "smirnov" => {
@@ -117,7 +97,7 @@ fn worst(name: &str, eval: impl Fn(&Row) -> [f64; 4]) -> Vec<String> {
         for i in 0..4 {
             let e = rel(got[i], r.want[i]);
             worst[i] = worst[i].max(e);
-            if e > tolerance(&r, i) {
+            if e > TOL {
                 bad.push(format!(
                     "{name} {} {} {}: {} = {:e}, want {:e} (rel {e:.1e})",
                     r.dist, r.param, r.point, labels[i], got[i], r.want[i]
@@ -126,7 +106,7 @@ fn worst(name: &str, eval: impl Fn(&Row) -> [f64; 4]) -> Vec<String> {
         }
     }
     let w: Vec<String> = worst.iter().map(|e| format!("{e:.1e}")).collect();
-    eprintln!("{name}: worst relative error cdf, sf, ln_cdf, ln_sf = {w:?} (open points included)");
+    eprintln!("{name}: worst relative error cdf, sf, ln_cdf, ln_sf = {w:?}");
     bad
 }
 

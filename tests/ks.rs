@@ -475,3 +475,46 @@ fn ks_regime_switches_are_seamless() {
     }
     println!("KS regime switches: worst third difference {worst:.2e}");
 }
+
+/// Every reference value ≥ 1e-300 of both KS files as a *value* (`cdf`, `sf`), within
+/// 1e-13 relative: tails far below 1 are returned directly, not as exp of their logs
+/// (which carried |ln p|·ε, up to 1.1e-13 at ln p = −518). The decimals parse to the
+/// nearest double, so the comparison adds no error of its own.
+#[test]
+fn reference_values_as_values_are_within_1e_13() {
+    let mut errs: Vec<(f64, String)> = Vec::new();
+    for (file, two_sided) in [("ks_two_sided.csv", true), ("ks_one_sided.csv", false)] {
+        for r in rows(file) {
+            let n: u64 = r[0].parse().unwrap();
+            let d: f64 = r[1].parse().unwrap();
+            // Columns: two-sided n,d,cdf,sf; one-sided n,d,sf,cdf.
+            let (a, b) = if two_sided {
+                (ks::cdf(n, d).unwrap(), ks::sf(n, d).unwrap())
+            } else {
+                (smirnov::sf(n, d).unwrap(), smirnov::cdf(n, d).unwrap())
+            };
+            for (ours, refv, col) in [(a, &r[2], 2), (b, &r[3], 3)] {
+                let want: f64 = refv.parse().unwrap();
+                if want < 1e-300 {
+                    continue;
+                }
+                let e = ((ours - want) / want).abs();
+                errs.push((
+                    e,
+                    format!("{file} n={n} d={d} column {col}: {ours:e}, want {refv}"),
+                ));
+            }
+        }
+    }
+    errs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    println!(
+        "KS values: worst relative error {:.2e} ({})",
+        errs[0].0, errs[0].1
+    );
+    let bad: Vec<String> = errs
+        .iter()
+        .filter(|e| e.0.is_nan() || e.0 > 1e-13)
+        .map(|e| format!("{:.2e} {}", e.0, e.1))
+        .collect();
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}

@@ -53,6 +53,21 @@ fn from_logs(
     }
 }
 
+/// From values and logs each computed directly ([cdf, sf], [ln cdf, ln sf]).
+fn from_values(
+    distribution: &'static str,
+    params: serde_json::Value,
+    values: [f64; 2],
+    logs: [f64; 2],
+    convention: &'static str,
+) -> DistValue {
+    DistValue {
+        cdf: values[0],
+        sf: values[1],
+        ..from_logs(distribution, params, logs[0], logs[1], convention)
+    }
+}
+
 fn from_pvalue(
     distribution: &'static str,
     params: serde_json::Value,
@@ -74,8 +89,15 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
     const DISC: &str = "discrete: cdf = P(X <= k), sf = P(X >= k); both include the atom at k";
     Ok(match *kind {
         DistKind::Ks { n, d } => {
-            let p = ks::pvalue(n, d)?;
-            from_pvalue("ks", json!({ "n": n, "d": d }), p, CONT)
+            // The values themselves, not exp of their logs (which would carry |ln p|·ε),
+            // and the log of a tail near 1 from the small tail's value.
+            from_values(
+                "ks",
+                json!({ "n": n, "d": d }),
+                [ks::cdf(n, d)?, ks::sf(n, d)?],
+                [ks::ln_cdf(n, d)?, ks::ln_sf(n, d)?],
+                CONT,
+            )
         }
         DistKind::Kolmogorov { x } => {
             if !(x >= 0.0 && x.is_finite()) {
@@ -92,14 +114,13 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
                 CONT,
             )
         }
-        DistKind::Smirnov { n, d } => {
-            let p = smirnov::pvalue(n, d)?;
-            DistValue {
-                // Directly where the sum is the small tail (not exp of its log).
-                cdf: smirnov::cdf(n, d)?,
-                ..from_pvalue("smirnov", json!({ "n": n, "d": d }), p, CONT)
-            }
-        }
+        DistKind::Smirnov { n, d } => from_values(
+            "smirnov",
+            json!({ "n": n, "d": d }),
+            [smirnov::cdf(n, d)?, smirnov::sf(n, d)?],
+            [smirnov::ln_cdf(n, d)?, smirnov::ln_sf(n, d)?],
+            CONT,
+        ),
         DistKind::Chi2 { df, x } => {
             if x.is_infinite() {
                 return Err(Error::invalid(

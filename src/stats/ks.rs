@@ -16,6 +16,12 @@
 //! | otherwise, n ≤ [`EXACT_MAX_N`] | exact Poisson-process recursion with the sf summed from first crossings ([`method::poisson_recursion`]) | ≤ 1e-14 (n ≤ 10^4), ≤ 6.3e-13 (n = 10^5) |
 //! | otherwise, n > [`EXACT_MAX_N`] (beyond the table and the eigenpairs: x ≥ 2.25 is the upper tail, so only the lower tail x < 0.3 past m = 4001, n ≳ 4·10^7) | the Durbin matrix while it costs ≤ 1e8 flops, Pelz–Good beyond ([`method::pelz_good`]) | Pelz–Good: ≈ 0.3/n² in the centre |
 //!
+//! Values: where a tail's log is below −100 and the tail has a closed form (Ruben–Gambino,
+//! 2(1 − d)^n) or is 2·P(D_n^+ ≥ d), [`cdf`] and [`sf`] return it computed in double-double
+//! with a wide exponent ([`crate::stats::wide`]) rather than exp of its log (which carries
+//! |ln p|·ε: 1.1e-13 at n = 296, d = 0.8286), and the log of the other tail is minus that
+//! value. Measured: every value ≥ 1e-300 of `ks_two_sided.csv` within 7.6e-14.
+//!
 //! Cost (release, `cargo bench --bench ks_accuracy`): edges ~0.3 µs; the table ~1 µs; the
 //! upper tail (2·Birnbaum–Tingey) 5–9 µs once n·d ≳ 100 (its sum is then a trapezoid
 //! integral of ~60–160 terms), ≤ 55 µs below that and up to 50 µs at d ≥ 0.75 for
@@ -33,6 +39,7 @@
 
 use crate::Result;
 use crate::stats::kernels::{ln_factorial_over_power, ln_one_minus_exp, nd_exact};
+use crate::stats::wide::Wide;
 use crate::stats::{PValue, ks_perron, ks_table, smirnov};
 
 pub mod method;
@@ -129,24 +136,81 @@ fn tails_checked(n: u64, d: f64) -> Result<(f64, f64)> {
     Ok((clamp_ln(c), clamp_ln(s)))
 }
 
+/// The small tail as a value where it has a closed form or a sum of positive terms that
+/// [`Wide`] numbers carry to ~1e-30, for tails whose log is below
+/// [`smirnov::DIRECT_BELOW_LN`]: exp(ln p) would carry |ln p|·ε (1.1e-13 at ln p = −518).
+/// Returns (cdf, sf), each `None` where it is not computed so (then exp of its log).
+fn direct_tails(n: u64, d: f64) -> (Option<f64>, Option<f64>) {
+    let nf = n as f64;
+    let (a, a_lo) = nd_exact(n, d);
+    let t_hi = 2.0 * a - 1.0;
+    if t_hi + 2.0 * a_lo <= 0.0 || d >= 1.0 {
+        return (None, None);
+    }
+    if a + a_lo <= 1.0 {
+        // Ruben–Gambino: n!/n^n·(2nd − 1)^n, the factorial as an exact product.
+        let fact = (2..=n).fold(Wide::ONE, |f, i| f.mul_f64(i as f64));
+        let t = Wide::from_sum(t_hi, 2.0 * a_lo);
+        let v = fact
+            .mul(t.powu(n))
+            .mul(Wide::ONE.div_f64(nf).powu(n))
+            .to_f64();
+        return ((v >= f64::MIN_POSITIVE).then_some(v), None);
+    }
+    if (nf - a) - a_lo <= 1.0 {
+        // 2(1 − d)^n, 1 − d exact (d ≥ ½ here, Sterbenz).
+        let v = Wide::from_f64(1.0 - d).powu(n).mul_f64(2.0).to_f64();
+        return (None, (v >= f64::MIN_POSITIVE).then_some(v));
+    }
+    if d >= 0.5 || (a + a_lo) * d >= UPPER_ND2 {
+        return (None, smirnov::sf_direct(n, d).map(|v| 2.0 * v));
+    }
+    (None, None)
+}
+
 /// P(D_n ≤ d) (relative error ≤ 1e-12 where ≥ 1e-300; see the module table).
 pub fn cdf(n: u64, d: f64) -> Result<f64> {
-    Ok(tails_checked(n, d)?.0.exp())
+    let l = tails_checked(n, d)?.0;
+    if l < smirnov::DIRECT_BELOW_LN
+        && let (Some(v), _) = direct_tails(n, d)
+    {
+        return Ok(v);
+    }
+    Ok(l.exp())
 }
 
 /// ln P(D_n ≤ d): finite far below 1e-300 (e.g. ≈ −1.25e6 at n = 10^5, d = 5.00005e-6).
 pub fn ln_cdf(n: u64, d: f64) -> Result<f64> {
-    Ok(tails_checked(n, d)?.0)
+    let (c, s) = tails_checked(n, d)?;
+    if s < smirnov::DIRECT_BELOW_LN
+        && let (_, Some(v)) = direct_tails(n, d)
+    {
+        // ln(1 − sf) = −sf to the last bit when sf < e^(−100).
+        return Ok(-v);
+    }
+    Ok(c)
 }
 
 /// P(D_n ≥ d), computed directly (never as 1 − cdf where it is the small tail).
 pub fn sf(n: u64, d: f64) -> Result<f64> {
-    Ok(tails_checked(n, d)?.1.exp())
+    let l = tails_checked(n, d)?.1;
+    if l < smirnov::DIRECT_BELOW_LN
+        && let (_, Some(v)) = direct_tails(n, d)
+    {
+        return Ok(v);
+    }
+    Ok(l.exp())
 }
 
 /// ln P(D_n ≥ d): finite far below 1e-300.
 pub fn ln_sf(n: u64, d: f64) -> Result<f64> {
-    Ok(tails_checked(n, d)?.1)
+    let (c, s) = tails_checked(n, d)?;
+    if c < smirnov::DIRECT_BELOW_LN
+        && let (Some(v), _) = direct_tails(n, d)
+    {
+        return Ok(-v);
+    }
+    Ok(s)
 }
 
 /// The p-value of an observed D_n = d: p = P(D_n ≥ d), 1 − p = P(D_n < d), each from the

@@ -25,5 +25,6 @@ pub mod pvalue;
 pub mod smirnov;
 pub mod special;
 pub mod tables;
+pub(crate) mod wide;
 
 pub use pvalue::{Band, Bands, PValue};

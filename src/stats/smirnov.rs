@@ -51,13 +51,20 @@
 //!   there: its log from the rounded sf would be off by up to 8e-8 relative at n = 2,
 //!   d = 1e-9), and `cdf` returns the sum itself, not the exp of its log.
 //!
+//! * **Small upper tails as values**: below ln sf = −100 ([`DIRECT_BELOW_LN`]) [`sf`] does
+//!   not return exp(ln sf), which would carry |ln sf|·ε (1.1e-13 at sf = 1.2e-225), but sums
+//!   the same window of terms as double-double numbers with a wide exponent
+//!   ([`crate::stats::wide`]), each exact to ~1e-30, so the value is rounded once
+//!   ([`sf_direct`]); `ln_cdf` is then −sf from that value. Where the window is wider than
+//!   10^5 terms (n ≳ 10^6 at such tails) the value stays exp(ln sf).
+//!
 //! # Accuracy
 //! Against every row of `fixtures/reference/ks_one_sided.csv` (n ≤ 10^5; tally printed by
-//! the reference test in `tests/ks.rs`): relative error of the sf ≤ 2.2e-14 where
-//! sf ≥ 1e-20, ≤ 2.3e-13 for 1e-300 < sf < 1e-20 (4 ulp of |ln sf|: ln sf is returned as
-//! a double, so the value cannot be better than ulp(|ln sf|)), and ≤ 1.6 ulp relative for
-//! ln sf below 1e-300; the cdf to ≤ 2.2e-13 wherever it is ≥ 1e-300 (the worst row is the
-//! alternating sum at n = 10^4, d = 6.9e-4). The fast paths against
+//! the reference tests in `tests/ks.rs`): the values sf and cdf within 8e-14 relative
+//! wherever they are ≥ 1e-300 (compared as values), ln sf to a few ulp, and ≤ 1.6 ulp
+//! relative for ln sf below 1e-300; the independent 60-digit points of
+//! `tests/accuracy_points.rs` (sf down to 1e-251 at n = 20000) within 1e-13 for every value
+//! and every ln. The fast paths against
 //! the exact sum on n = 2000 … 10^7, n·d² = 0.01 … 5000 and d up to 1 − 450/n (the
 //! ignored sweep in the tests, with 400 random cases): |Δ ln sf| ≤ 4.2e-15 where
 //! |ln sf| ≤ 1 and ≤ 4 ulp of |ln sf| beyond. At n = 10^6 … 10^7 both paths match an independent 45-digit evaluation
@@ -70,6 +77,7 @@
 use crate::stats::PValue;
 use crate::stats::consts::LN_SQRT_2PI_NEXT_DOWN;
 use crate::stats::kernels::{bd0_diff, ln_one_minus_exp, nd_exact, stirlerr};
+use crate::stats::wide::Wide;
 use crate::{Error, Result};
 
 /// Largest n·d for which the lower tail uses the alternating complementary sum: its
@@ -213,11 +221,18 @@ impl IntTerms {
         s.ln()
     }
 
-    /// The same sum restricted to the terms within [`WINDOW_CUT`] of the largest: the
-    /// peak by bisection on the sign of term(j + 1) − term(j) (the terms are unimodal in
-    /// j), then outward in both directions until a term is that far below the largest
-    /// and falling. Returns the number of terms evaluated too.
+    /// The same sum restricted to the terms within [`WINDOW_CUT`] of the largest (see
+    /// [`Self::window`]). Returns the number of terms evaluated too.
     fn ln_sum_window(&self) -> (f64, usize) {
+        let (s, _, evals) = self.window();
+        (s.ln(), evals)
+    }
+
+    /// The terms within [`WINDOW_CUT`] of the largest: the peak by bisection on the sign
+    /// of term(j + 1) − term(j) (the terms are unimodal in j), then outward in both
+    /// directions until a term is that far below the largest and falling. Returns their
+    /// log-scaled sum, the range of j summed, and the number of terms evaluated.
+    fn window(&self) -> (LogSum, (u64, u64), usize) {
         let (mut lo, mut hi) = (0u64, self.last);
         let mut evals = 0usize;
         while lo < hi {
@@ -234,20 +249,85 @@ impl IntTerms {
         evals += 1;
         let mut walk = |range: &mut dyn Iterator<Item = u64>, s: &mut LogSum| {
             let mut prev = f64::INFINITY;
+            let mut end = peak;
             for j in range {
                 let l = self.ln(j);
                 evals += 1;
                 s.add(l);
+                end = j;
                 if l < s.top - WINDOW_CUT && l < prev {
                     break;
                 }
                 prev = l;
             }
+            end
         };
-        walk(&mut (peak + 1..=self.last), &mut s);
-        walk(&mut (0..peak).rev(), &mut s);
-        (s.ln(), evals)
+        let right = walk(&mut (peak + 1..=self.last), &mut s);
+        let left = walk(&mut (0..peak).rev(), &mut s);
+        (s, (left, right), evals)
     }
+
+    /// Term j as a double-double number ([`Wide`]): C(n, j)·d·(d + j/n)^(j−1)·
+    /// (1 − d − j/n)^(n−j) with both bases from the exact n·d (relative error ~1e-30),
+    /// given C(n, j).
+    fn wide(&self, j: u64, binom: Wide) -> Wide {
+        let (a, a_lo, nf) = (self.a, self.a_lo, self.nf);
+        // n − j − n·d and j + n·d, each as an exact two-sum plus the low part of n·d.
+        let (s, e) = two_sum((self.n - j) as f64, -a);
+        let x = Wide::from_sum(s, e - a_lo).div_f64(nf);
+        let power = x.powu(self.n - j);
+        if j == 0 {
+            // d·(d)^(−1)·(1 − d)^n.
+            return power;
+        }
+        let (s, e) = two_sum(j as f64, a);
+        let p = Wide::from_sum(s, e + a_lo).div_f64(nf);
+        binom.mul_f64(self.d).mul(p.powu(j - 1)).mul(power)
+    }
+}
+
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// Below this ln sf, [`sf`] sums the terms as double-double numbers instead of returning
+/// exp(ln sf), whose error |ln sf|·ε would exceed ~1e-14 (2.2e-14 at ln sf = −100).
+pub(crate) const DIRECT_BELOW_LN: f64 = -100.0;
+
+/// At most this many terms in the window for the double-double sum (~0.3 µs a term, plus
+/// ~60 ns per unit of j to reach the window's binomial coefficient): ≲ 30 ms.
+const DIRECT_MAX_TERMS: u64 = 100_000;
+
+/// P(D_n^+ ≥ d) as a value to ~1 ulp where the tail is small (ln sf < [`DIRECT_BELOW_LN`]):
+/// the terms within e^(−46) of the largest (the same window as the log-scaled sum) summed
+/// as [`Wide`] numbers, each exact to ~1e-30, so the only rounding is the final one (the
+/// omitted terms are below 1e-19 of the sum). `None` where the window is too wide (large
+/// n at moderate tails: the value is then exp(ln sf), ~|ln sf|·2ε) or the value is not a
+/// normal double.
+pub(crate) fn sf_direct(n: u64, d: f64) -> Option<f64> {
+    if !(d > 0.0 && d < 1.0) {
+        return None;
+    }
+    let t = IntTerms::new(n, d);
+    let (s, (left, right), _) = t.window();
+    let ln = s.ln();
+    if !(ln < DIRECT_BELOW_LN && ln > -700.0) || right - left >= DIRECT_MAX_TERMS {
+        return None;
+    }
+    // C(n, left), from the nearer end (C(n, j) = C(n, n − j)).
+    let k = left.min(n - left);
+    let mut binom = (0..k).fold(Wide::ONE, |c, i| {
+        c.mul_f64((n - i) as f64).div_f64((i + 1) as f64)
+    });
+    let mut sum = Wide::ZERO;
+    for j in left..=right {
+        sum = sum.add(t.wide(j, binom));
+        binom = binom.mul_f64((n - j) as f64).div_f64((j + 1) as f64);
+    }
+    let v = sum.to_f64();
+    (v >= f64::MIN_POSITIVE).then_some(v)
 }
 
 /// Σ exp(l_i) kept as r + ln Σ exp(l_i − r) with Neumaier's compensation (up to 10^7
@@ -359,9 +439,16 @@ fn small_cdf(n: u64, d: f64, ln_sf: f64) -> Option<f64> {
     (k as f64 * abs < 5.0 * ln_sf.exp()).then_some(c)
 }
 
-/// P(D_n^+ ≥ d), exact (Birnbaum–Tingey; see the module docs for method and accuracy).
+/// P(D_n^+ ≥ d), exact (Birnbaum–Tingey; see the module docs for method and accuracy): a
+/// small tail as a value summed in double-double ([`sf_direct`]), not exp of its log.
 pub fn sf(n: u64, d: f64) -> Result<f64> {
-    Ok(ln_sf(n, d)?.exp())
+    let l = ln_sf(n, d)?;
+    if l < DIRECT_BELOW_LN
+        && let Some(v) = sf_direct(n, d)
+    {
+        return Ok(v);
+    }
+    Ok(l.exp())
 }
 
 /// ln P(D_n^+ ≥ d): finite however small the tail (e.g. ≈ −2nd² for large n·d²).
@@ -387,7 +474,14 @@ pub fn cdf(n: u64, d: f64) -> Result<f64> {
 /// ln P(D_n^+ ≤ d).
 pub fn ln_cdf(n: u64, d: f64) -> Result<f64> {
     check(n, d, "smirnov")?;
-    Ok(ln_tails(n, d).1)
+    let (s, c) = ln_tails(n, d);
+    if s < DIRECT_BELOW_LN
+        && let Some(v) = sf_direct(n, d)
+    {
+        // ln(1 − sf) = −sf to the last bit when sf < e^(−100).
+        return Ok(-v);
+    }
+    Ok(c)
 }
 
 /// The p-value of an observed D_n^+ = d: p = P(D_n^+ ≥ d), 1 − p = P(D_n^+ < d), each tail
@@ -834,6 +928,28 @@ mod fast_path_tests {
     /// 55: the term at j = 0 is within e^(−46) of the largest) and when the bell is a
     /// few units wide next to j = 0 (d = 0.9); the windowed exact sum takes over, and
     /// below 400 terms the plain exact sum.
+    #[test]
+    fn direct_values_agree_with_the_log_scaled_sum() {
+        // Two independent evaluations of the same tail: Loader's form summed in logs, and
+        // the plain products in double-double. Their logs agree to a few ulp of ln sf.
+        for (n, d) in [
+            (148u64, 0.8286241816),
+            (1000, 0.5),
+            (3000, 0.3),
+            (20000, 0.12),
+            (700, 0.6),
+            (5000, 0.16),
+        ] {
+            let ln = ln_sf_bt(n, d);
+            let v = sf_direct(n, d).expect("direct path");
+            let diff = (v.ln() - ln).abs();
+            assert!(diff <= 6.0 * f64::EPSILON * ln.abs(), "n={n} d={d}: {diff:e}");
+        }
+        // Outside its regime it declines: a moderate tail, a value below the doubles.
+        assert_eq!(sf_direct(100, 0.1), None);
+        assert_eq!(sf_direct(2000, 0.5), None);
+    }
+
     #[test]
     fn ends_fall_back() {
         let p = trapezoid::Params::DEFAULT;

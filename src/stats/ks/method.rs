@@ -243,7 +243,15 @@ pub fn poisson_recursion(n: u64, d: f64) -> (f64, f64) {
         rescale(&mut p, &mut sc);
     }
     let ln_cdf = p[k - 1].ln() + ln2_times_minus(sc, n) - n as f64 * bias - ln_p0;
-    (ln_cdf, (sf_acc + sf_comp).ln())
+    let ln_sf = (sf_acc + sf_comp).ln();
+    // Both tails are computed directly, each to a small relative error; the log of the one
+    // near 1 comes from the other's complement (ln_1p), not from its rounded value, whose
+    // absolute error ~1e-15 would be 1.5e-11 of ln cdf = −1e-4 at n = 45, d = 0.3247.
+    if ln_sf < ln_cdf {
+        (ln_one_minus_exp(ln_sf), ln_sf)
+    } else {
+        (ln_cdf, ln_one_minus_exp(ln_cdf))
+    }
 }
 
 /// w[s] = P(Poisson(lam) = r0 − s)/P(Poisson(n) = n): one Loader evaluation at the
