@@ -23,3 +23,4 @@ mod scenes;
 mod spectral;
 mod theory;
 mod trust;
+mod views;

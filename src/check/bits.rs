@@ -49,6 +49,18 @@ use crate::generator::{BATCH, Generator, UniformMap};
 use crate::outcome::Outcome;
 use crate::{Error, Result};
 
+/// Distinct values a check needs when it treats n words as continuous uniforms (KS against
+/// the continuous law, a warp's chart): a grid of spacing h = 1/values moves a KS statistic
+/// by at most h; at values = 64·√n that is 1/(64√n), 3 % of D's null spread (~0.5/√n), and
+/// it moves ln p by at most 4n·D·h ≈ 0.15 at the 1e-10 band (a factor 1.16 in p), so the
+/// continuous null law still holds. With fewer values the grid and its ties fail a good
+/// generator's few-bit views (`low=8@xoroshiro128+`: ks-uniform p = 1e-9 before this bound).
+pub fn continuous_values(n: u64) -> u64 {
+    ((n as f64).sqrt().ceil() as u64)
+        .saturating_mul(64)
+        .max(1 << 8)
+}
+
 /// A bit selection: r leading bits of the declared width dropped, the rest a key of
 /// `key_bits` bits, values of `s` bits taken from its top (see the module docs for the rules).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -308,9 +308,14 @@ impl ClassicCheck {
     fn values_needed(&self) -> u64 {
         match self.kind {
             // Values in 0..d need log2(d) bits; max-of-t needs at least as many distinct
-            // uniforms as cells; permutation at least 2^8 distinct values (ties).
+            // uniforms as cells; permutation enough values that a group of t has a tie
+            // less than once in the whole run (n·t(t−1)/2 pairs; a tie is an ordering the
+            // null law does not have, and 8-bit words fail on ties alone).
             Kind::Gap | Kind::Poker | Kind::Coupon | Kind::MaxOfT => self.d,
-            Kind::Permutation => 1 << 8,
+            Kind::Permutation => self
+                .n
+                .saturating_mul(self.k * self.k.saturating_sub(1) / 2)
+                .max(1 << 8),
         }
     }
 

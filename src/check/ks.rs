@@ -181,8 +181,9 @@ impl Check for KsCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        // At least 2^8 distinct values, or the discreteness dominates D at any useful n.
-        let keys = match Bits::fraction(&*input.generator, self.r, 1 << 8) {
+        // Enough distinct values that the grid does not move D ([`continuous_values`]).
+        let values = super::bits::continuous_values(self.n);
+        let keys = match Bits::fraction(&*input.generator, self.r, values) {
             Ok(k) => k,
             Err(reason) => return Ok(Outcome::skipped(reason)),
         };

@@ -25,6 +25,7 @@ pub mod registry;
 pub mod sampler;
 pub mod second_level;
 pub mod serial;
+pub mod viewed;
 
 pub use api::{
     Build, Check, CheckInfo, CheckInput, NoProgress, Progress, SceneRole, SkipReason, boxed,

@@ -76,6 +76,21 @@ impl CheckParams {
             .unwrap_or_else(|| default.to_string())
     }
 
+    /// The `view` every check accepts ([`crate::check::viewed`]), if given.
+    pub fn view(&self) -> Result<Option<crate::generator::view::View>> {
+        self.used.borrow_mut().push("view".to_string());
+        let Some(v) = self.values.get("view") else {
+            return Ok(None);
+        };
+        match crate::generator::view::View::parse(v) {
+            Some(r) => r.map(Some),
+            None => Err(Error::invalid(
+                format!("check {}: view", self.check),
+                format!("`{v}` is not a view (low=K, high=K, rev, byte=I, halves, fold=K)"),
+            )),
+        }
+    }
+
     /// Fail on any parameter the check did not ask for, naming the accepted ones.
     pub fn finish(&self) -> Result<()> {
         let used = self.used.borrow();

@@ -40,7 +40,14 @@ pub fn info(id: &str) -> Option<CheckInfo> {
 /// Build a check from its id and parameters; an unknown id is an error listing the known ones.
 pub fn build(id: &str, params: &CheckParams) -> Result<Box<dyn Check>> {
     match info(id) {
-        Some(row) => (row.build)(params),
+        Some(row) => {
+            let view = params.view()?;
+            let check = (row.build)(params)?;
+            Ok(match view {
+                Some(view) => Box::new(super::viewed::Viewed { view, inner: check }),
+                None => check,
+            })
+        }
         None => Err(Error::unknown("check", id, catalog().iter().map(|c| c.id))),
     }
 }

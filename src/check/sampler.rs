@@ -100,6 +100,12 @@ impl Check for SamplerCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
+        // The warp reads the words as continuous uniforms: enough distinct values that the
+        // grid does not show in the chart (a few-bit view would fail on its grid alone).
+        let values = super::bits::continuous_values(self.n);
+        if let Err(reason) = super::bits::Bits::fraction(&*input.generator, 0, values) {
+            return Ok(Outcome::skipped(reason));
+        }
         let ks = self.id == "sampler-ks";
         let opts = SamplerOptions {
             n: self.n,

@@ -9,7 +9,7 @@ use rngharness::generator::GENERATORS;
 use rngharness::generator::stream::FORMAT_NAMES;
 use rngharness::profile::{self, Profile};
 use rngharness::sampler::SAMPLERS;
-use rngharness::spec::{BUILT_INS, FORMS};
+use rngharness::spec::{BUILT_INS, FORMS, VIEWS};
 use std::fmt::Write as _;
 
 /// `rngharness list [--markdown]`.
@@ -26,6 +26,13 @@ fn text() -> Result<String> {
         let _ = writeln!(out, "  {:<14} {}", b.name, b.description);
     }
     let _ = writeln!(out, "  stream formats: {}", FORMAT_NAMES.join(", "));
+    let _ = writeln!(
+        out,
+        "\nviews (VIEW@SPEC, on any generator or stream, nestable):"
+    );
+    for (form, what) in VIEWS {
+        let _ = writeln!(out, "  {form:<14} {what}");
+    }
     let _ = writeln!(out, "\nchecks (--check ID[:key=value,...]):");
     for c in check::catalog() {
         let _ = writeln!(out, "  {:<14} {}", c.id, c.description);
@@ -86,6 +93,12 @@ fn markdown() -> Result<String> {
             f.name,
             cell(f.description)
         );
+    }
+    let _ = writeln!(out, "\n#### Views\n");
+    let _ = writeln!(out, "| view | what |");
+    let _ = writeln!(out, "| --- | --- |");
+    for (form, what) in VIEWS {
+        let _ = writeln!(out, "| `{form}` | {} |", cell(what));
     }
     let _ = writeln!(out, "\n#### Checks\n");
     let _ = writeln!(out, "| check | what | parameters |");

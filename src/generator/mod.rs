@@ -27,6 +27,8 @@ pub mod registry;
 pub mod seed;
 pub mod stream;
 pub mod uniform;
+pub mod view;
+pub mod xorshift;
 
 pub use self::core::{BATCH, Generator};
 pub use builtin::{BuiltIn, BuiltInSpec, DocumentedPeriod, LcgDef, Param, ParamKind};

@@ -7,7 +7,7 @@ use super::core::Generator;
 use super::seed::Seed;
 #[cfg(test)]
 use super::seed::SeedSpace;
-use super::{modern, mt};
+use super::{modern, mt, xorshift};
 use crate::Result;
 
 /// Every built-in generator, in the order `rngharness list` shows them.
@@ -208,6 +208,84 @@ pub const GENERATORS: &[BuiltIn] = &[
         equidistribution: None,
         build: |g, seed| {
             Ok(modern::boxed(modern::splitmix64(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "xorshift32",
+        description: "Marsaglia's xorshift32 (13, 17, 5), 32-bit words (known weak: linear)",
+        params: &[SEED],
+        bits: Some(32),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^32 - 1",
+            log2: 32.0,
+            source: "Marsaglia 2003: the shift triple gives a full-period linear map",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(xorshift::Xorshift32::new(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "xorshift64",
+        description: "Marsaglia's xorshift64 (13, 7, 17), 64-bit words (known weak: linear)",
+        params: &[SEED],
+        bits: Some(64),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^64 - 1",
+            log2: 64.0,
+            source: "Marsaglia 2003: the shift triple gives a full-period linear map",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(xorshift::Xorshift64::new(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "xorshift128+",
+        description: "Vigna's xorshift128+ (23, 18, 5), 64-bit words (known weak low bits)",
+        params: &[SEED],
+        bits: Some(64),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^128 - 1",
+            log2: 128.0,
+            source: "Vigna 2017: the underlying xorshift128 has a primitive characteristic \
+                     polynomial",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(xorshift::Xorshift128Plus::new(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "xoroshiro128+",
+        description: "xoroshiro128+ (24, 16, 37), 64-bit words (rand_xoshiro; known weak low bits)",
+        params: &[SEED],
+        bits: Some(64),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^128 - 1",
+            log2: 128.0,
+            source: "Blackman & Vigna 2021: the linear engine has a primitive characteristic \
+                     polynomial",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(xorshift::xoroshiro128plus(
                 seed.within(g.generator().seed_bits, g.name())?,
             )))
         },

@@ -321,7 +321,7 @@ pub fn parse_seed(text: &str) -> Result<u64> {
 /// a valid seed for this generator (e.g. 12345 ≥ m) is mapped into its valid seeds.
 pub fn seed_for(spec: &GeneratorSpec, cli: Option<u64>, default: u64) -> Result<u64> {
     let s = spec.resolve_seed(cli, default)?;
-    if let Some(p) = spec.lcg_params()
+    if let Some(p) = spec.driver().lcg_params()
         && spec.spec_seed().is_none()
         && cli.is_none()
         && p.check_seed(s, "default").is_err()
@@ -336,7 +336,7 @@ pub fn seed_for(spec: &GeneratorSpec, cli: Option<u64>, default: u64) -> Result<
 fn seed_space(spec: &GeneratorSpec) -> Option<SeedSpace> {
     match spec {
         GeneratorSpec::BuiltIn(b) => Some(b.seed_space()),
-        GeneratorSpec::Pit { inner, .. } => seed_space(inner),
+        GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => seed_space(inner),
         GeneratorSpec::Stream { .. } => None,
     }
 }

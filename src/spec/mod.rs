@@ -6,6 +6,8 @@
 //!          | "stdin" [":" FORMAT]                    words from standard input
 //!          | "cmd:" COMMAND ["," FORMAT]            words from a shell command's stdout
 //!          | "pit:" SAMPLER ["@" SPEC]              a sampler's PIT values (default SPEC mt19937)
+//!          | VIEW "@" SPEC                          SPEC's words through a view, e.g. low=1@xoroshiro128+
+//! VIEW    := "low=" K | "high=" K | "rev" | "byte=" I | "halves" | "fold=" K
 //! PARAM   := KEY "=" NUMBER
 //! NUMBER  := decimal | 0x hex | 2^k | 2^k-d | 2^k+d
 //! FORMAT  := u8 | u16le | u16be | u32le | u32be | u64le | u64be
@@ -18,6 +20,9 @@
 //! every built-in accepts `seed=N`; `pcg32` also accepts `stream=N`, `lcg` needs `m`, `a`
 //! and `c`. `pit:` splits at the first `@`: the sampler spec (`ggx:alpha=0.1`) before it,
 //! any generator spec after it, whose seed seeds the stream.
+//!
+//! A view ([`View`]) applies to any spec, nested ones included (`fold=1@halves@…`), at most
+//! eight deep.
 //!
 //! The grammar sits above both [`generator`](crate::generator) and
 //! [`sampler`](crate::sampler): `pit:` builds a sampler from the sampler registry, and the
@@ -36,6 +41,8 @@ use crate::generator::lcg::LcgParams;
 use crate::generator::registry;
 use crate::generator::seed::Seed;
 use crate::generator::stream::{Endian, Format, Source, StreamGenerator};
+use crate::generator::view::ViewGenerator;
+pub use crate::generator::view::{VIEWS, View};
 use crate::sampler::pit::PitGenerator;
 use crate::{Error, Result};
 use std::fmt;
@@ -44,6 +51,9 @@ use std::path::PathBuf;
 /// Deepest nesting of `pit:` drivers accepted (a warp driven by another warp's PIT stream
 /// is a meaningful test; a thousand of them is a typo, and would recurse as deep).
 const MAX_PIT_DEPTH: usize = 8;
+
+/// Deepest nesting of views accepted (`fold=1@halves@…` is two).
+const MAX_VIEW_DEPTH: usize = 8;
 
 /// A parsed generator spec.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -56,6 +66,13 @@ pub enum GeneratorSpec {
         source: Source,
         /// How they become words.
         format: Format,
+    },
+    /// Another spec's words through a [`View`] ([`ViewGenerator`]).
+    View {
+        /// The transform.
+        view: View,
+        /// The source it transforms.
+        inner: Box<GeneratorSpec>,
     },
     /// The PIT values of a sampler's marginals, drawn from another generator
     /// ([`PitGenerator`]).
@@ -90,7 +107,26 @@ const DEFAULT_FORMAT: Format = Format::Binary {
 impl GeneratorSpec {
     /// Parse a spec (see the module docs for the grammar).
     pub fn parse(spec: &str) -> Result<Self> {
+        Self::parse_at(spec, 0)
+    }
+
+    fn parse_at(spec: &str, views: usize) -> Result<Self> {
         let spec = spec.trim();
+        if let Some((head, inner)) = spec.split_once('@')
+            && let Some(view) = View::parse(head)
+        {
+            let view = view?;
+            if views + 1 > MAX_VIEW_DEPTH {
+                return Err(Error::invalid(
+                    format!("generator `{spec}`"),
+                    format!("views nested more than {MAX_VIEW_DEPTH} deep"),
+                ));
+            }
+            return Ok(GeneratorSpec::View {
+                view,
+                inner: Box::new(GeneratorSpec::parse_at(inner, views + 1)?),
+            });
+        }
         let (name, rest) = match spec.split_once(':') {
             Some((n, r)) => (n, Some(r)),
             None => (spec, None),
@@ -176,7 +212,9 @@ impl GeneratorSpec {
     pub fn built_in(&self) -> Option<&BuiltInSpec> {
         match self {
             GeneratorSpec::BuiltIn(b) => Some(b),
-            GeneratorSpec::Stream { .. } | GeneratorSpec::Pit { .. } => None,
+            GeneratorSpec::Stream { .. }
+            | GeneratorSpec::Pit { .. }
+            | GeneratorSpec::View { .. } => None,
         }
     }
 
@@ -184,7 +222,9 @@ impl GeneratorSpec {
     pub fn spec_seed(&self) -> Option<u64> {
         match self {
             GeneratorSpec::Stream { .. } => None,
-            GeneratorSpec::Pit { inner, .. } => inner.spec_seed(),
+            GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => {
+                inner.spec_seed()
+            }
             _ => self.built_in().and_then(BuiltInSpec::seed),
         }
     }
@@ -193,7 +233,9 @@ impl GeneratorSpec {
     pub fn is_seedable(&self) -> bool {
         match self {
             GeneratorSpec::Stream { .. } => false,
-            GeneratorSpec::Pit { inner, .. } => inner.is_seedable(),
+            GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => {
+                inner.is_seedable()
+            }
             _ => self.built_in().is_some_and(|b| b.generator().seedable()),
         }
     }
@@ -202,8 +244,19 @@ impl GeneratorSpec {
     pub fn reads_stdin(&self) -> bool {
         match self {
             GeneratorSpec::Stream { source, .. } => matches!(source, Source::Stdin),
-            GeneratorSpec::Pit { inner, .. } => inner.reads_stdin(),
+            GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => {
+                inner.reads_stdin()
+            }
             _ => false,
+        }
+    }
+
+    /// The spec whose seed seeds this one: itself, or what a `pit:` source or a view is
+    /// drawn from (innermost first).
+    pub fn driver(&self) -> &GeneratorSpec {
+        match self {
+            GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => inner.driver(),
+            other => other,
         }
     }
 
@@ -226,6 +279,7 @@ impl GeneratorSpec {
                 Source::Command(c) => format!("cmd:{c},{}", format.name()),
             },
             GeneratorSpec::Pit { sampler, inner } => format!("pit:{sampler}@{}", inner.canonical()),
+            GeneratorSpec::View { view, inner } => format!("{view}@{}", inner.canonical()),
             GeneratorSpec::BuiltIn(b) => b.canonical(),
         }
     }
@@ -256,6 +310,9 @@ impl GeneratorSpec {
                 crate::sampler::registry::build(sampler)?,
                 inner.build(seed)?,
             ))),
+            GeneratorSpec::View { view, inner } => {
+                Ok(Box::new(ViewGenerator::new(*view, inner.build(seed)?)?))
+            }
             GeneratorSpec::BuiltIn(b) => b.build(seed),
         }
     }

@@ -943,7 +943,10 @@ mod fast_path_tests {
             let ln = ln_sf_bt(n, d);
             let v = sf_direct(n, d).expect("direct path");
             let diff = (v.ln() - ln).abs();
-            assert!(diff <= 6.0 * f64::EPSILON * ln.abs(), "n={n} d={d}: {diff:e}");
+            assert!(
+                diff <= 6.0 * f64::EPSILON * ln.abs(),
+                "n={n} d={d}: {diff:e}"
+            );
         }
         // Outside its regime it declines: a moderate tail, a value below the doubles.
         assert_eq!(sf_direct(100, 0.1), None);

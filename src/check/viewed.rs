@@ -1,0 +1,78 @@
+//! Any check through a view of the generator (`view=fold=1` in a check's parameters): the
+//! way a profile looks at the low bits of every generator it runs (PractRand runs its core
+//! tests on Low1/Low4/Low8/Low16 folds at once) without a second spec per generator.
+//!
+//! The check sees the viewed words and a spec that names the view, so checks that need the
+//! generator's structure (period theory, the spectral test) skip a view with their reason.
+//! Its derived seed comes from its parameters, view included, so the viewed and the plain
+//! instance of one check draw unrelated streams.
+
+use super::api::{Check, CheckInput};
+use crate::Result;
+use crate::generator::draw::StreamNeed;
+use crate::generator::view::{View, ViewGenerator};
+use crate::outcome::Outcome;
+use crate::spec::GeneratorSpec;
+use std::collections::BTreeMap;
+
+/// A check run on a view of the generator.
+pub struct Viewed {
+    /// The view.
+    pub view: View,
+    /// The check.
+    pub inner: Box<dyn Check>,
+}
+
+impl Check for Viewed {
+    fn id(&self) -> &'static str {
+        self.inner.id()
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        let mut p = self.inner.params();
+        p.insert("view".into(), self.view.to_string().into());
+        p
+    }
+
+    fn stream(&self) -> StreamNeed {
+        self.inner.stream()
+    }
+
+    /// The inner check's words, in source words: a fold of K bits reads 32/K source words
+    /// per word, `halves` half a word.
+    fn words_needed(&self) -> u64 {
+        let w = self.inner.words_needed();
+        match self.view {
+            View::Fold(k) => w.saturating_mul(32 / k as u64),
+            View::Halves => w.div_ceil(2),
+            _ => w,
+        }
+    }
+
+    fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
+        let spec = GeneratorSpec::View {
+            view: self.view,
+            inner: Box::new(input.spec.clone()),
+        };
+        let mut g = match ViewGenerator::new(self.view, &mut *input.generator) {
+            Ok(g) => g,
+            Err(e) => return Ok(Outcome::skipped(format!("not applicable: {e}"))),
+        };
+        let mut o = self.inner.run(&mut CheckInput {
+            spec: &spec,
+            generator: &mut g,
+            seed: input.seed,
+            run_samples: input.run_samples,
+            bands: input.bands,
+            progress: input.progress,
+        })?;
+        // Samples are the source's words (what a stream has to supply); the view's own words
+        // are a figure.
+        if o.samples > 0 {
+            let view_words = o.samples;
+            o = o.figure("view_words", view_words);
+            o.samples = g.source_words();
+        }
+        Ok(o)
+    }
+}
