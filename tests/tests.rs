@@ -10,6 +10,7 @@ mod chi2;
 mod cli;
 mod common;
 mod examples;
+mod exits;
 mod fuzz;
 mod gating;
 mod generators;

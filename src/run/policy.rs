@@ -9,7 +9,8 @@
 //!    Šidák) and a p-valued check fails exactly when its adjusted smaller tail is below A/2;
 //! 3. **summary and exit status**: 0 nothing failed, 1 a check failed (or was suspect with
 //!    `--fail-on suspect`), 2 the harness could not do its job (an error, or a check not run
-//!    for lack of data); in a self-test, 0 exactly when every generator did as expected;
+//!    for lack of data); in a self-test, 1 when a generator did not do as expected, and 0
+//!    when every one did and nothing errored; a failure outranks an error in both modes;
 //! 4. **scene adequacy**: a requirement known from theory (period, equidistribution) that a
 //!    scene's plan cannot meet fails the run even when every check passed.
 //!
@@ -112,8 +113,8 @@ pub fn settle_replications(report: &mut Report) {
 
 /// Settle replicated suspects, then recount the summary and the exit status (also of
 /// partial reports). When every generator carries an expectation (the profile's default set,
-/// run as a self-test), the status is 0 exactly when all did as expected, 1 otherwise (2
-/// still wins for errors).
+/// run as a self-test), the status is 1 when one did not do as expected, else 2 when a check
+/// errored or could not run, else 0: a failure outranks an error, as outside a self-test.
 pub fn summarize(report: &mut Report) {
     settle_replications(report);
     for g in &mut report.generators {
@@ -137,17 +138,19 @@ pub fn summarize(report: &mut Report) {
     }
     let self_test =
         !report.generators.is_empty() && report.generators.iter().all(|g| g.as_expected.is_some());
+    // A failure outranks an error in both modes (the run found a defect; the report has
+    // both): in a self-test the failure is a generator that did not do as expected.
     s.exit_code = if self_test {
-        if s.error > 0 || s.not_run > 0 {
-            2
-        } else if report
+        if report
             .generators
             .iter()
-            .all(|g| g.as_expected == Some(true))
+            .any(|g| g.as_expected == Some(false))
         {
-            0
-        } else {
             1
+        } else if s.error > 0 || s.not_run > 0 {
+            2
+        } else {
+            0
         }
     } else if s.fail > 0 || (report.fail_on_suspect && s.suspect > 0) {
         1
@@ -302,6 +305,26 @@ mod tests {
         assert_eq!(exit(report(vec![good(), missed])), 1);
         // … and so is a good one that fails.
         let false_alarm = generator(vec![check(Verdict::Fail, Some(1e-20))], Some("pass"));
+        assert_eq!(exit(report(vec![false_alarm, bad()])), 1);
+        // An error with every generator as expected: the harness could not do its job …
+        let error = || {
+            check(
+                Verdict::Error {
+                    message: "read error".into(),
+                },
+                None,
+            )
+        };
+        let errored = generator(vec![check(Verdict::Pass, Some(0.5)), error()], Some("pass"));
+        assert_eq!(exit(report(vec![errored, bad()])), 2);
+        // … but a failure outranks it, in a self-test as outside one (before: 2 won here).
+        let missed = generator(vec![check(Verdict::Pass, Some(0.5))], Some("fail"));
+        let errored = generator(vec![check(Verdict::Pass, Some(0.5)), error()], Some("pass"));
+        assert_eq!(exit(report(vec![errored, missed])), 1);
+        let false_alarm = generator(
+            vec![check(Verdict::Fail, Some(1e-20)), error()],
+            Some("pass"),
+        );
         assert_eq!(exit(report(vec![false_alarm, bad()])), 1);
     }
 
