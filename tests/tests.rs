@@ -17,6 +17,7 @@ mod generators;
 mod ks;
 mod layers;
 mod numbers;
+mod partial;
 mod readme;
 mod reference_values;
 mod samplers;
