@@ -23,5 +23,6 @@ mod reference_values;
 mod samplers;
 mod scenes;
 mod spectral;
+mod streams;
 mod theory;
 mod trust;
