@@ -370,3 +370,135 @@ fn sampler_ks_pvalue_is_uniform() {
         assert_eq!(o.verdict, Verdict::Fail, "{text}: {o:?}");
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Tails of the null at the suspect band (min tail ≤ 1e-3, so a rate of 2e-3 per check for
+// an exact continuous p-value and at most that for a discrete one), at the profiles' sizes:
+// through the statistic's exact law where replication would cost minutes, and by 10^4
+// replications (ignored, below) for the chi-square checks, whose law is only asymptotic.
+
+/// The suspect band: a check alarms when its smaller tail is at most this.
+const SUSPECT_TAIL: f64 = 1e-3;
+
+/// Σ P(value) over the values the band alarms on: the exact false-alarm rate of a discrete
+/// statistic at the suspect band, given its law as (value, probability) pairs.
+fn band_rate(law: impl Iterator<Item = (u64, f64)>, p_of: impl Fn(u64) -> PValue) -> f64 {
+    law.filter(|&(v, _)| p_of(v).ln_min_tail() <= SUSPECT_TAIL.ln())
+        .map(|(_, pr)| pr)
+        .sum()
+}
+
+#[test]
+fn collision_tail_at_smoke_size_from_the_exact_occupancy_law() {
+    // smoke: n = 2^20 points in k = 2^32 cells, judged by Poisson with the exact mean
+    // (E C = 127.99). Its true law is the occupancy law (Knuth's recurrence, which the check
+    // itself uses only for small n): summing it over the counts Poisson calls suspect gives
+    // the real false-alarm rate at the band.
+    use rngharness::check::collision::{collision_distribution, collision_pvalue};
+    let (n, k) = (1u64 << 20, 2f64.powi(32));
+    let exact = collision_distribution(n, k);
+    let total: f64 = exact.pmf.iter().sum();
+    assert!((total - 1.0).abs() < 1e-9, "{total}");
+    let law = exact
+        .pmf
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (exact.first + i as u64, p));
+    let rate = band_rate(law, |c| collision_pvalue(n, k, c).unwrap().0);
+    eprintln!("collision n=2^20 k=2^32: false-alarm rate at the suspect band {rate:.3e}");
+    // Poisson is slightly too wide here (variance E C·(1 − (4/3)·n/k)), so conservative, and
+    // the count is discrete: at most 2e-3, and not far below it (1.95e-3).
+    assert!(rate <= 2e-3 && rate >= 1.9e-3, "{rate}");
+}
+
+#[test]
+fn birthday_spacings_tail_at_smoke_size_under_its_poisson_law() {
+    // smoke: n = 2^21, d = 2^30, t = 2, so λ = n³/(4k) = 2 exactly. Under the Poisson law the
+    // check assumes (its approximation error is measured at λ = 1 and 16 in
+    // battery_structure.rs), the band alarms on Y ≥ 9 only (P(Y ≤ 0) = e^-2 is never below
+    // 1e-3): rate P(Y ≥ 9 | 2) = 2.37e-4, the discreteness making it conservative.
+    let lambda = 2.0f64;
+    let mut pmf = (-lambda).exp();
+    let law = (0u64..60).map(move |y| {
+        let p = pmf;
+        pmf *= lambda / (y + 1) as f64;
+        (y, p)
+    });
+    let rate = band_rate(law, |y| discrete::poisson_pvalue(lambda, y).unwrap());
+    let want: f64 = 1.0
+        - (0..9)
+            .map(|y| (-lambda).exp() * lambda.powi(y) / (1..=y).product::<i32>().max(1) as f64)
+            .sum::<f64>();
+    eprintln!("birthday-spacings λ=2: false-alarm rate at the suspect band {rate:.3e}");
+    assert!((rate - want).abs() < 1e-12 * want, "{rate} vs {want}");
+    assert!((rate - 2.374e-4).abs() < 1e-7, "{rate}");
+}
+
+#[test]
+fn linear_complexity_tail_at_smoke_size_from_rueppels_law() {
+    // smoke: N = 2^15 bits. The law of L for fair bits is Rueppel's count (written out here
+    // independently: 2^(2L−1−N) for 1 ≤ L ≤ N/2, 2^(2(N−L)−N) above); the band alarms on
+    // the L whose tail is ≤ 1e-3.
+    use rngharness::check::linear::linear_complexity_pvalue;
+    let n = 1u64 << 15;
+    let law = (n / 2 - 40..=n / 2 + 40).map(|l| {
+        let e = if l <= n / 2 {
+            2 * l as i64 - 1 - n as i64
+        } else {
+            2 * (n - l) as i64 - n as i64
+        };
+        (l, 2f64.powi(e as i32))
+    });
+    let rate = band_rate(law, |l| linear_complexity_pvalue(n, l));
+    eprintln!("linear-complexity N=2^15: false-alarm rate at the suspect band {rate:.3e}");
+    // P(L ≤ N/2 − 5) = (2/3)·2^−10 = 6.5e-4 and P(L ≥ N/2 + 6) = (4/3)·2^−12 = 3.3e-4; one
+    // step nearer the mode in either tail would exceed 1e-3: rate 2^−10 = 9.8e-4, exactly.
+    let want = (2.0 / 3.0) * 2f64.powi(-10) + (1.0 / 3.0) * 2f64.powi(-10);
+    assert!((rate - want).abs() < 1e-12, "{rate} vs {want}");
+}
+
+/// The smoke checks whose null is a chi-square approximation, cheap enough for 10^4 seeds.
+const TAIL_REPLICATED: &[&str] = &[
+    "frequency",
+    "serial",
+    "serial-overlapping",
+    "gap",
+    "poker",
+    "coupon",
+    "max-of-t",
+    "permutation",
+    "matrix-rank",
+    "linear-complexity",
+];
+
+#[test]
+#[ignore = "10^4 seeds of ten smoke checks at their sizes (~15 min on a busy 2-core machine): cargo test --test tests tail_calibration -- --ignored --nocapture"]
+fn tail_calibration_at_the_suspect_band() {
+    const SEEDS: u64 = 10_000;
+    let rate = 2.0 * SUSPECT_TAIL;
+    let mut failures = Vec::new();
+    for (i, c) in smoke_checks()
+        .iter()
+        .filter(|c| TAIL_REPLICATED.contains(&c.id()))
+        .enumerate()
+    {
+        let os = outcomes(c.as_ref(), SEEDS, 5000 + i as u64);
+        let k = os
+            .iter()
+            .filter(|o| {
+                o.p_value
+                    .is_some_and(|p| p.ln_min_tail() <= SUSPECT_TAIL.ln())
+            })
+            .count() as u64;
+        let over = discrete::binomial_pvalue(SEEDS, rate, k).unwrap().p();
+        let label = format!("{} {}", c.id(), serde_json::to_string(&c.params()).unwrap());
+        eprintln!(
+            "{label:<70} {k:>3} of {SEEDS} alarmed: rate {:.2e} (band 2e-3; P(K ≥ k) {over:.3})",
+            k as f64 / SEEDS as f64
+        );
+        if over < RATE_LEVEL {
+            failures.push(label);
+        }
+    }
+    assert!(failures.is_empty(), "too many alarms: {failures:?}");
+}
