@@ -42,19 +42,58 @@ fn verdicts(g: &serde_json::Value) -> Vec<(String, String)> {
 }
 
 #[test]
-fn randu_fails_most_of_smoke() {
+fn randu_fails_smoke_on_exactly_its_known_defects() {
+    // Before: "more than half of the judged checks failed", which RANDU met by one check.
+    // Now the exact list (fixed seed 12345): its lattice, the point-set tests, the low bits
+    // (r = 16..24 look at bits 8..15 of 31) and GF(2) rank; its period is suspect by the
+    // √period rule; the tests of its high bits pass.
     let (o, j) = run(&["run", "randu", "--profile", "smoke"]);
     assert_eq!(o.status.code(), Some(1));
-    let v = verdicts(&j["generators"][0]);
-    let judged: Vec<_> = v
-        .iter()
-        .filter(|(_, k)| matches!(k.as_str(), "pass" | "suspect" | "fail"))
-        .collect();
-    let failed = judged.iter().filter(|(_, k)| k == "fail").count();
-    assert!(
-        2 * failed > judged.len(),
-        "RANDU failed only {failed} of {}: {v:?}",
-        judged.len()
+    let checks = j["generators"][0]["checks"].as_array().unwrap();
+    let verdict_of = |c: &serde_json::Value| {
+        let r = c["params"].get("r").and_then(|r| r.as_u64()).unwrap_or(0);
+        (
+            format!("{}:r={r}", c["id"].as_str().unwrap()),
+            c["verdict"]["kind"].as_str().unwrap().to_string(),
+        )
+    };
+    let got: Vec<(String, String)> = checks.iter().map(verdict_of).collect();
+    let of = |k: &str| -> Vec<&str> {
+        got.iter()
+            .filter(|(_, v)| v == k)
+            .map(|(id, _)| id.as_str())
+            .collect()
+    };
+    assert_eq!(
+        of("fail"),
+        [
+            "lattice:r=0",
+            "birthday-spacings:r=0",
+            "collision:r=0",
+            "frequency:r=23",
+            "serial:r=0",
+            "serial-overlapping:r=0",
+            "gap:r=16",
+            "poker:r=20",
+            "coupon:r=24",
+            "matrix-rank:r=20",
+        ],
+        "{got:?}"
+    );
+    assert_eq!(of("suspect"), ["period:r=0"], "{got:?}");
+    assert_eq!(
+        of("pass"),
+        [
+            "cycle:r=0",
+            "ks-uniform:r=0",
+            "frequency:r=0",
+            "max-of-t:r=0",
+            "permutation:r=0",
+            "linear-complexity:r=0",
+            "sampler-ks:r=0",
+            "sampler-chi2:r=0",
+        ],
+        "{got:?}"
     );
 }
 

@@ -68,9 +68,12 @@ fn the_chapters_modulus_2_pow_31_reaches_only_2_pow_28() {
 
 #[test]
 fn a_run_longer_than_the_period_fails() {
-    // LCG[64, 5, 1] has full period 64; planning 1000 draws wraps it.
+    // LCG[64, 5, 1] has full period 64; planning 1000 draws wraps it. Alone, the period
+    // check plans no draws (samples 0): it passes.
     let (c, code) = period_figures("lcg:m=64,a=5,c=1");
     assert_eq!(c["figures"]["period"], 64);
+    assert_eq!(code, 0, "{c}");
+    assert_eq!(c["verdict"]["kind"], "pass", "{c}");
     let dir = tempfile::tempdir().unwrap();
     let o = run_in(
         dir.path(),
@@ -88,7 +91,6 @@ fn a_run_longer_than_the_period_fails() {
         json(&o)["generators"][0]["checks"][0]["verdict"]["kind"],
         "fail"
     );
-    let _ = code;
 }
 
 #[test]
@@ -515,8 +517,10 @@ fn dist_prints_the_library_values_as_json() {
     let v = dist(&["poisson", "--lambda", "27", "--k", "40"]);
     let (lo, hi) = (v["cdf"].as_f64().unwrap(), v["sf"].as_f64().unwrap());
     assert!(lo + hi > 1.0 && lo + hi < 1.01, "{lo} + {hi}");
+    // Smirnov's D_n^+ (before: only sf > 0 was checked): the Birnbaum–Tingey sum at 40
+    // digits (mpmath, d the double nearest 0.05) gives 6.506037390545165805154368e-3.
     let v = dist(&["smirnov", "--n", "1000", "--d", "0.05"]);
-    assert!(v["sf"].as_f64().unwrap() > 0.0);
+    close(&v["sf"], 6.506037390545165805154368e-3, 1e-13);
     // A tail far below the double range stays finite in log space.
     let v = dist(&["poisson", "--lambda", "27", "--k", "1000000"]);
     assert!(v["ln_sf"].as_f64().unwrap() < -9e6);

@@ -305,33 +305,61 @@ proptest! {
 }
 
 #[test]
-fn reference_copies_match_the_shared_originals() {
-    // fixtures/reference/ is a copy of ../shared/reference/ (fixtures/README.md); where the
-    // originals are present (a checkout beside shared/), the copies must not have drifted.
-    let shared = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
-    let Ok(entries) = std::fs::read_dir(&shared) else {
-        return; // no shared/ beside this checkout: nothing to compare against
+fn reference_copies_match_their_recorded_digests() {
+    // fixtures/reference/ is a copy of ../shared/reference/ (fixtures/README.md); the SHA-256
+    // of every original at copy time is in fixtures/reference.sha256 (`sha256sum` format, so
+    // `cd fixtures/reference && sha256sum -c ../reference.sha256` checks it by hand). The
+    // copies are checked against the digests always (before, the test returned early, passing,
+    // when no shared/ stood beside the checkout); where shared/ is present, the originals too.
+    use sha2::{Digest, Sha256};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let digest = |p: &std::path::Path| -> String {
+        let bytes = std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        Sha256::digest(bytes)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
     };
-    let mut compared = 0;
-    for e in entries {
-        let path = e.unwrap().path();
-        let name = path.file_name().unwrap();
-        let copy = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("fixtures/reference")
-            .join(name);
-        assert_eq!(
-            std::fs::read(&path).unwrap(),
-            std::fs::read(&copy).unwrap_or_default(),
-            "fixtures/reference/{} differs from {}",
-            name.to_string_lossy(),
-            path.display()
-        );
-        compared += 1;
-    }
-    assert!(
-        compared >= 6,
-        "expected the reference CSVs, found {compared} files"
+    let manifest = std::fs::read_to_string(root.join("fixtures/reference.sha256")).unwrap();
+    let recorded: std::collections::BTreeMap<String, String> = manifest
+        .lines()
+        .map(|l| {
+            let (h, name) = l.split_once("  ").expect("`HASH  NAME` lines");
+            (name.to_string(), h.to_string())
+        })
+        .collect();
+    let names = |dir: &std::path::Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let copies = root.join("fixtures/reference");
+    assert_eq!(
+        names(&copies),
+        recorded.keys().cloned().collect::<Vec<_>>(),
+        "fixtures/reference/ and its digests list different files"
     );
+    for (name, h) in &recorded {
+        assert_eq!(
+            &digest(&copies.join(name)),
+            h,
+            "fixtures/reference/{name} changed"
+        );
+    }
+    let shared = root.join("../shared/reference");
+    if shared.is_dir() {
+        for name in names(&shared) {
+            assert_eq!(
+                Some(&digest(&shared.join(&name))),
+                recorded.get(&name),
+                "{} differs from the copy's digest",
+                shared.join(&name).display()
+            );
+        }
+    }
 }
 
 #[test]

@@ -281,11 +281,12 @@ fn statistic_matches_brute_force() {
 }
 
 /// n = 10^7 evaluations in every regime are cheap by construction (no O(n²) method runs
-/// there): they must be finite, in [0, 1] and consistent.
+/// there): exact at the support's edges, complementary and monotone in between, and on the
+/// Kolmogorov limit with its 1/(6√n) shift.
 #[test]
 fn huge_n_sanity() {
     let n = 10_000_000u64;
-    for &d in &[
+    let ds = [
         0.0,
         4e-8,
         5e-8,
@@ -299,21 +300,41 @@ fn huge_n_sanity() {
         5e-4,
         1e-3,
         1.0,
-    ] {
+    ];
+    let mut last_cdf = 0.0;
+    for &d in &ds {
         let p = ks::pvalue(n, d).unwrap();
         let (c, s) = (p.one_minus_p(), p.p());
-        assert!(
-            (0.0..=1.0).contains(&c) && (0.0..=1.0).contains(&s),
-            "d={d}"
-        );
-        if d > 1e-7 {
+        // D_n ≥ 1/(2n) = 5e-8 always, and D_n ≤ 1: the edges are exact.
+        if d <= 5e-8 {
+            assert_eq!((c, s), (0.0, 1.0), "d={d}");
+        } else if d >= 1.0 {
+            assert_eq!((c, s), (1.0, 0.0), "d={d}");
+        } else {
+            // In the lower tail the cdf underflows (x = √n·d < 0.04 here), never its log.
+            assert!(c >= 0.0 && s > 0.0, "d={d}: {c}, {s}");
+            let ln_c = ks::ln_cdf(n, d).unwrap();
+            assert!(ln_c.is_finite() && ln_c < 0.0, "d={d}: ln cdf {ln_c}");
+            if c > 1e-300 {
+                assert!((ln_c - c.ln()).abs() < 1e-12 * ln_c.abs().max(1.0), "d={d}");
+            }
             assert!((c + s - 1.0).abs() < 1e-12, "d={d}: {c} + {s}");
         }
+        assert!(c >= last_cdf, "cdf not monotone at d={d}: {c} < {last_cdf}");
+        last_cdf = c;
     }
-    // The limit: at n = 10^7, P(D_n ≥ x/√n) is within ~1/(6√n)·pdf of 1 − H(x).
+    // The limit with the first-order correction: P(D_n ≥ x/√n) = 1 − H(x + 1/(6√n)) + O(1/n)
+    // (Stephens' shift; before, only |sf − (1 − H(x))| < 1e-4 was asked, which the 1/√n term
+    // alone nearly fills: 5.3e-5·H'(1) ≈ 5e-5). At n = 10^7 the remainder is ~1e-7.
     let x = 1.0;
-    let s = ks::sf(n, x / (n as f64).sqrt()).unwrap();
-    assert!((s - kolmogorov::sf(x)).abs() < 1e-4);
+    let rn = (n as f64).sqrt();
+    let s = ks::sf(n, x / rn).unwrap();
+    let shifted = kolmogorov::sf(x + 1.0 / (6.0 * rn));
+    assert!((s - shifted).abs() < 1e-6, "{s} vs {shifted}");
+    assert!(
+        (s - kolmogorov::sf(x)).abs() > 1e-5,
+        "the 1/√n term is visible"
+    );
 }
 
 mod props {

@@ -120,7 +120,46 @@ fn every_check_in_the_catalog_is_planned_or_skipped() {
                     .iter()
                     .flat_map(|c| c.check.split(" for ").next().unwrap().split(", "))
                     .collect();
-                assert!(plan.skipped.iter().all(|c| !c.reason.is_empty()));
+                // Every skipped line gives its check's own documented reason (before: only a
+                // non-empty one); the planner's own skips name what rules the check out.
+                for sk in &plan.skipped {
+                    let first = sk.check.split(" for ").next().unwrap().split(", ").next();
+                    let row = check::catalog()
+                        .into_iter()
+                        .find(|c| Some(c.id) == first)
+                        .unwrap_or_else(|| panic!("`{}` is no check", sk.check));
+                    let want: Vec<&str> = match row.scene {
+                        check::api::SceneRole::PerSampler { unused } => vec![unused],
+                        check::api::SceneRole::Skipped {
+                            reason: check::api::SkipReason::Always(r),
+                            ..
+                        } => vec![r],
+                        check::api::SceneRole::Skipped {
+                            reason:
+                                check::api::SkipReason::ByPeriod {
+                                    lcg,
+                                    documented,
+                                    unknown,
+                                },
+                            ..
+                        } => vec![lcg, documented, unknown],
+                        check::api::SceneRole::Planned => {
+                            assert!(
+                                sk.reason.len() > 10 && !sk.reason.contains("TODO"),
+                                "{name} / {generator}: {}: `{}`",
+                                sk.check,
+                                sk.reason
+                            );
+                            continue;
+                        }
+                    };
+                    assert!(
+                        want.contains(&sk.reason.as_str()),
+                        "{name} / {generator}: {}: `{}` is not one of {want:?}",
+                        sk.check,
+                        sk.reason
+                    );
+                }
                 for c in check::catalog() {
                     assert!(
                         planned.contains(&c.id) || skipped.contains(&c.id),
