@@ -19,6 +19,7 @@ mod layers;
 mod numbers;
 mod partial;
 mod readme;
+mod reduced;
 mod reference_values;
 mod samplers;
 mod scenes;
