@@ -771,7 +771,7 @@ fn seed_random_draws_a_seed_every_generator_accepts_and_a_rerun_reproduces_it() 
             "{n}"
         );
         for g in j["generators"].as_array().unwrap() {
-            assert_eq!(g["seed"], n, "{}", g["spec"]);
+            assert_eq!(g["seed"], n, "drawn seed {n}: {}", g["spec"]);
         }
         seeds.insert(n);
         // `--seed N` reproduces it, and so does `seed=N` in every spec.
@@ -781,10 +781,11 @@ fn seed_random_draws_a_seed_every_generator_accepts_and_a_rerun_reproduces_it() 
         again.extend(checks);
         again.extend(["--seed", &n_text, "--json", "-", "--quiet"]);
         let r = run_in(dir.path(), &again);
-        assert_eq!(r.status.code(), o.status.code());
+        // Every message names the drawn seed, so a failure can be rerun with `--seed N`.
+        assert_eq!(r.status.code(), o.status.code(), "drawn seed {n}");
         let rj = json(&r);
         assert_eq!(rj["run_seed"], n);
-        assert_eq!(results(&rj), results(&j));
+        assert_eq!(results(&rj), results(&j), "drawn seed {n}");
         let seeded: Vec<String> = specs
             .iter()
             .map(|s| {
@@ -797,8 +798,8 @@ fn seed_random_draws_a_seed_every_generator_accepts_and_a_rerun_reproduces_it() 
         per_spec.extend(checks);
         per_spec.extend(["--json", "-", "--quiet"]);
         let p = run_in(dir.path(), &per_spec);
-        assert_eq!(p.status.code(), o.status.code());
-        assert_eq!(results(&json(&p)), results(&j));
+        assert_eq!(p.status.code(), o.status.code(), "drawn seed {n}");
+        assert_eq!(results(&json(&p)), results(&j), "drawn seed {n}");
     }
     // The draw is random: three equal draws among the 400 valid seeds have probability
     // 1/400² = 6e-6.

@@ -316,3 +316,31 @@ fn mutation_is_deterministic_and_edits() {
     assert_eq!(mutate("abc", &[(1, 4, 'x')]), "a");
     assert_eq!(mutate("abc", &[(1, 3, 'x')]), "abcbc");
 }
+
+#[test]
+fn every_property_test_has_a_fixed_seed() {
+    // A property test that draws its cases from a fresh seed (proptest's default) cannot be
+    // rerun when it fails; every `proptest!` block of the suite names a fixed seed and keeps
+    // no persistence file (which would replay other cases first).
+    let dir = crate::common::root().join("tests");
+    let mut blocks = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_none_or(|x| x != "rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let marker = ["proptest", "! {"].concat();
+        for (at, _) in text.match_indices(&marker) {
+            blocks += 1;
+            let head: String = text[at..].chars().take(600).collect();
+            let config = head.split("#[test]").next().unwrap();
+            assert!(
+                config.contains("RngSeed::Fixed(") && config.contains("failure_persistence: None"),
+                "{}: a proptest! block without a fixed seed and `failure_persistence: None`",
+                path.display()
+            );
+        }
+    }
+    assert!(blocks >= 5, "found {blocks} proptest! blocks");
+}

@@ -246,7 +246,14 @@ fn every_reduction_is_exact_at_the_extremes() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    // A fixed seed and no persistence file: every run tries the same cases, so a failure
+    // is reproducible (proptest prints the shrunk input).
+    #![proptest_config(ProptestConfig {
+        cases: 400,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x9e2a_0400),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
     /// Any text is a spec or an error, never a panic — including the grammar's own pieces
     /// glued at random (`pit:`, `@`, `lcg:`, `=`, `,`, numbers).
     #[test]

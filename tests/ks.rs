@@ -348,7 +348,14 @@ mod props {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+        // A fixed seed and no persistence file: every run tries the same cases, so a failure
+        // is reproducible (proptest prints the shrunk input).
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x6b5_0064),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
 
         #[test]
         fn ks_tails_sum_to_one(n in small_n(), d in 0.0f64..=1.0) {

@@ -301,7 +301,14 @@ mod prop {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(512))]
+        // A fixed seed and no persistence file: every run tries the same cases, so a failure
+    // is reproducible (proptest prints the shrunk input).
+    #![proptest_config(ProptestConfig {
+        cases: 512,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5a3b_0512),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
         #[test]
         fn inverses_round_trip(u1 in 0.0f64..1.0, u2 in 0.0f64..1.0, which in 0usize..10) {
             let name = warps()[which];

@@ -267,7 +267,8 @@ fn gauss_nu2(m: u128, a: u128) -> u128 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
+    // No persistence file: a fixed seed alone decides the cases (a failure prints its input).
+    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn two_dimensions_agree_with_gauss_reduction(m in 2u128..(1 << 61), a_frac in 0.0f64..1.0) {
