@@ -338,12 +338,16 @@ fn rank_probabilities_sum_to_one() {
     for (r, c) in [(0u32, 1.0f64), (1, 21.0), (2, 42.0)] {
         assert!((rank_ln_probability(3, 2, r).exp() - c / 64.0).abs() < 1e-15);
     }
-    // The 32×32 values: Marsaglia & Tsay (1985) quote 0.2888, 0.5776, 0.1284, 0.0053.
+    // The 32×32 values, exact rationals printed to 25 digits by
+    // fixtures/scripts/rank_exact.py (Marsaglia & Tsay (1985) quote only 0.2888, 0.5776,
+    // 0.1284, 0.0053); the product formula in logs is good to a few ulps.
     let p = |r| rank_ln_probability(32, 32, r).exp();
-    assert!((p(32) - 0.288_788_095).abs() < 1e-9);
-    assert!((p(31) - 0.577_576_190).abs() < 1e-9);
-    assert!((p(30) - 0.128_350_264).abs() < 1e-9);
-    assert!((rank_ln_deficiency_tail(32, 3).exp() - 0.005_285_45).abs() < 1e-7);
+    let rel = |got: f64, want: f64| ((got - want) / want).abs();
+    assert!(rel(p(32), 0.288_788_095_153_841_139_3) < 1e-14, "{}", p(32));
+    assert!(rel(p(31), 0.577_576_190_173_204_842_5) < 1e-14, "{}", p(31));
+    assert!(rel(p(30), 0.128_350_264_423_166_660_1) < 1e-14, "{}", p(30));
+    let t = rank_ln_deficiency_tail(32, 3).exp();
+    assert!(rel(t, 0.005_285_450_249_787_358_035) < 1e-13, "{t}");
 }
 
 #[test]
@@ -451,8 +455,9 @@ fn collision_distribution_is_exact() {
 /// The measured difference between the Poisson approximation (with the exact mean) and the
 /// exact law, as the largest |Δ ln p| over both tails where the exact tail is above 1e-12,
 /// for n = 2^12 points (E C ≈ 8) at loads n/k = 2^−8 (the edge of the Poisson regime) and
-/// 2^−10: 0.23 and 0.08 (measured here; the error grows with the load and the depth of the
-/// tail). Below a tail of 0.01 Poisson is always the larger, i.e. conservative.
+/// 2^−10: 0.23 and 0.08 (measured by `poisson_regime_against_exact` below, which prints the
+/// worst |Δ ln p| over c = 0..60 for each load with `--nocapture`; the bounds here leave ~10 %
+/// over it; the error grows with the load and the depth of the tail). Below a tail of 0.01 Poisson is always the larger, i.e. conservative.
 const POISSON_LN_ERROR: [(f64, f64); 2] = [(20.0, 0.25), (22.0, 0.09)];
 
 #[test]

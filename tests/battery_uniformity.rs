@@ -495,27 +495,82 @@ fn second_level_catches_a_small_bias_repeated() {
     assert!(o.figures.contains_key("second_level_ad_p"));
 }
 
+/// TestU01 1.2.3's SmallCrush p-values (fixtures/reference/testu01_smallcrush.txt, `PVAL
+/// generator index test p` lines): generator → test → p.
+fn testu01_smallcrush()
+-> std::collections::BTreeMap<String, std::collections::BTreeMap<String, f64>> {
+    let text = std::fs::read_to_string(crate::common::reference("testu01_smallcrush.txt")).unwrap();
+    let mut out: std::collections::BTreeMap<String, std::collections::BTreeMap<String, f64>> =
+        Default::default();
+    for line in text.lines().filter(|l| l.starts_with("PVAL ")) {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        let p: f64 = f[f.len() - 1].parse().unwrap();
+        let test = f[3..f.len() - 1].join(" ");
+        out.entry(f[1].to_string()).or_default().insert(test, p);
+    }
+    out
+}
+
+/// TestU01's reading of a p-value: flagged outside [0.001, 0.999].
+fn testu01_flags(p: f64) -> bool {
+    !(0.001..=0.999).contains(&p)
+}
+
+/// Our checks at SmallCrush's sizes, with the SmallCrush test each stands for.
+const SMALLCRUSH_SIZED: [(&str, &str); 4] = [
+    ("Gap", "gap:n=200000,s=8,r=22"),
+    ("SimpPoker", "poker:n=400000,k=64,d=64,r=24"),
+    ("CouponCollector", "coupon:n=500000,d=16,r=26"),
+    ("MaxOft", "max-of-t:n=2000000,d=100000,t=6"),
+];
+
+#[test]
+fn testu01_reference_pvalues_are_the_ones_calibrated_against() {
+    // The file the SmallCrush-sized comparison (ignored, below) takes its expectations from:
+    // 15 statistics for each of the three generators, and the pattern the docs state —
+    // MINSTD flagged on birthday spacings, collision and max-of-t only; RANDU on 14 of 15
+    // (not MaxOft AD); MT19937 on none.
+    let t = testu01_smallcrush();
+    assert_eq!(t.keys().collect::<Vec<_>>(), ["minstd", "mt19937", "randu"]);
+    for (g, tests) in &t {
+        assert_eq!(tests.len(), 15, "{g}");
+        assert!(tests.values().all(|p| (0.0..=1.0).contains(p)), "{g}");
+    }
+    let flagged = |g: &str| -> Vec<&str> {
+        t[g].iter()
+            .filter(|(_, p)| testu01_flags(**p))
+            .map(|(n, _)| n.as_str())
+            .collect()
+    };
+    assert_eq!(
+        flagged("minstd"),
+        ["BirthdaySpacings", "Collision", "MaxOft"]
+    );
+    assert_eq!(flagged("randu").len(), 14);
+    assert!(!flagged("randu").contains(&"MaxOft AD"));
+    assert!(flagged("mt19937").is_empty(), "{:?}", flagged("mt19937"));
+    for (name, _) in SMALLCRUSH_SIZED {
+        assert!(t["minstd"].contains_key(name), "{name}");
+    }
+}
+
 #[test]
 #[ignore = "SmallCrush sizes; run in release"]
 fn smallcrush_sizes_agree_with_testu01() {
-    // TestU01 1.2.3 SmallCrush (fixtures/reference/testu01_smallcrush.txt): MINSTD fails
-    // MaxOft and passes Gap, SimpPoker, CouponCollector; RANDU fails all four; MT19937
-    // passes all.
-    let tests = [
-        "gap:n=200000,s=8,r=22",
-        "poker:n=400000,k=64,d=64,r=24",
-        "coupon:n=500000,d=16,r=26",
-        "max-of-t:n=2000000,d=100000,t=6",
-    ];
+    // TestU01 1.2.3 SmallCrush (fixtures/reference/testu01_smallcrush.txt, read here): at
+    // its sizes each of our checks passes where TestU01's p is in [0.001, 0.999] and fails
+    // where it is flagged — MINSTD fails MaxOft and passes Gap, SimpPoker, CouponCollector;
+    // RANDU fails all four; MT19937 passes all.
+    let t = testu01_smallcrush();
     // At the standard profile's sizes RANDU also fails the permutation test.
     assert_fail("randu", 79, "permutation:n=2^21,t=6");
-    for (i, t) in tests.iter().enumerate() {
-        assert_pass("mt19937", 70 + i as u64, t);
-        assert_fail("randu", 80 + i as u64, t);
-        if t.starts_with("max-of-t") {
-            assert_fail("minstd", 90 + i as u64, t);
-        } else {
-            assert_pass("minstd", 90 + i as u64, t);
+    for (i, (name, text)) in SMALLCRUSH_SIZED.iter().enumerate() {
+        for (g, base) in [("mt19937", 70u64), ("randu", 80), ("minstd", 90)] {
+            if testu01_flags(t[g][*name]) {
+                assert_fail(g, base + i as u64, text);
+            } else {
+                assert_pass(g, base + i as u64, text);
+            }
         }
     }
 }

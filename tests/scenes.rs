@@ -273,12 +273,14 @@ fn pictures_show_minstd_per_pixel_seeding_and_cosine_winning_at_equal_time() {
     use rngharness::bench::picture::render_all;
     // 64×64 at 8 spp, seed 1. MINSTD seeded with consecutive pixel indices gives nearby pixels
     // related directions: the largest correlation of their errors over small offsets is 0.25
-    // (measured), against 0.043 for MT19937 — about the largest of 24 draws of sd ≈ 1/60 noise.
+    // (measured by this test's `neighbour_correlation`, printed with --nocapture), against
+    // 0.043 for MT19937 — about the largest of 24 draws of sd ≈ 1/60 noise.
     // Cosine beats uniform at equal time (RMSE ratio ≈ 0.55).
     let imgs = render_all(64, 8, 1).unwrap();
     let reference = &imgs[4].pixels;
     let minstd = neighbour_correlation(&imgs[0].pixels, reference, 64);
     let mt = neighbour_correlation(&imgs[1].pixels, reference, 64);
+    println!("neighbour correlation of errors: MINSTD {minstd:.3}, MT19937 {mt:.3}");
     assert!(minstd > 0.15, "MINSTD neighbour correlation {minstd}");
     assert!(mt < 0.1, "MT19937 neighbour correlation {mt}");
     assert!(

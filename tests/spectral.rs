@@ -305,8 +305,9 @@ proptest! {
 
 #[test]
 fn large_moduli_known_values() {
-    // Independent cross-check: an exact-rational LLL + Fincke–Pohst enumeration written
-    // separately in Python (fractions.Fraction, no floating point) gave these ν_t², t = 2..8.
+    // Independent cross-check: an exact-rational LLL + Fincke–Pohst enumeration in Python
+    // (fixtures/scripts/spectral_exact.py: fractions.Fraction, no floating point decides
+    // anything) gives these ν_t², t = 2..8.
     let cases: [(u128, u128, [u128; 7]); 2] = [
         (
             1 << 64,
@@ -344,7 +345,8 @@ fn large_moduli_known_values() {
 
 #[test]
 fn dimension_twelve_and_beyond() {
-    // MINSTD up to t = 12 (t ≥ 7 values cross-checked by the same Python script), and a
+    // MINSTD up to t = 12 (t = 2..6 are Knuth's table; all eleven are printed by
+    // fixtures/scripts/spectral_exact.py), and a
     // 64-bit modulus up to MAX_DIM to exercise the widest integers.
     let r = spectral_test(MINSTD_M, 16807, 1, 12).unwrap();
     let got: Vec<u128> = r.dims.iter().map(|d| d.nu2).collect();

@@ -18,7 +18,8 @@
 //! elimination on u64 bit rows, O(L³/64) word operations per matrix.
 //! **Null**: for a random m×q matrix, P(rank = ρ) = 2^(ρ(q+m−ρ)−mq) ∏_{i<ρ}
 //! (1−2^(i−q))(1−2^(i−m))/(1−2^(i−ρ)) ([`rank_ln_probability`]; in logs, exact to rounding —
-//! for L = 32: P(L) = 0.2887880950866, P(L−1) = 0.5775761901732, P(L−2) = 0.1283502644829).
+//! for L = 32: P(L) = 0.2887880951538, P(L−1) = 0.5775761901732, P(L−2) = 0.1283502644232,
+//! exact rationals in `fixtures/scripts/rank_exact.py`).
 //! **p-value**: with n·P(deficiency ≥ 2) ≥ 5 (n ≥ 38), Pearson's chi-square over the
 //! deficiencies 0, 1, 2, ≥ 3, cells pooled to expected counts ≥ 5, df = cells − 1 (the usual
 //! chi-square approximation). With fewer matrices (a single huge one), the *largest

@@ -431,18 +431,24 @@ fn ad_ln_cdf_inf(z: f64, x: f64) -> f64 {
 mod tests {
     use super::*;
 
-    // Reference values of ADinf from an independent double-precision evaluation of the same
-    // series (Python, written separately for this check) and the classical asymptotic
-    // critical values of A² (Anderson & Darling 1954; Stephens 1974): 1.933 → 0.90,
-    // 2.492 → 0.95, 3.070 → 0.975, 3.857 → 0.99.
+    // Reference values of ADinf from fixtures/scripts/ad_inf_reference.py (Anderson and
+    // Darling's series with its integrals by quadrature, mpmath at 40 digits) and the
+    // classical asymptotic critical values of A² (Anderson & Darling 1954; Stephens 1974):
+    // 1.933 → 0.90, 2.492 → 0.95, 3.070 → 0.975, 3.857 → 0.99.
+    /// Relative error bounds of the tail at z = 8 and z = 20 against the 40-digit reference:
+    /// the fitted asymptotic tail of [`ad_ln_sf_inf`] is documented to ≤ 4.5e-5 and measures
+    /// −4.3e-5 and −3.0e-5 there (the test prints them with --nocapture).
+    const TAIL_TOL_8: f64 = 4.5e-5;
+    const TAIL_TOL_20: f64 = 4.5e-5;
+
     #[test]
     fn asymptotic_distribution() {
         for (z, want) in [
-            (0.5, 0.25318562646965503),
-            (1.0, 0.6427333267859799),
-            (2.0, 0.9081632250587462),
-            (4.0, 0.9912818130860853),
-            (8.0, 0.9998861858442719),
+            (0.5, 0.253_185_626_469_655_515_6),
+            (1.0, 0.642_733_326_785_980_914_0),
+            (2.0, 0.908_163_225_058_747_883_3),
+            (4.0, 0.991_281_813_086_086_713_1),
+            (8.0, 0.999_886_185_844_273_417_0),
         ] {
             let got = ad_inf(z);
             assert!(
@@ -454,11 +460,21 @@ mod tests {
             // The classical table is rounded to ~3 digits of z: agreement to 5e-4 in the cdf.
             assert!((ad_inf(z) - want).abs() < 5e-4, "critical value at {z}");
         }
-        // Far tail continuity at the switch z = 8: series 1.1381415572808695e-4.
-        let a = ad_sf_inf(8.0);
-        assert!((a / 1.1381415572808695e-4 - 1.0).abs() < 1e-4, "{a}");
-        // Tail at z = 20 from the series: 4.465087188876282e-10 (≤ 1e-6 relative there).
-        assert!((ad_sf_inf(20.0) / 4.465087188876282e-10 - 1.0).abs() < 1e-4);
+        // The upper tail, from the same script: at the switch z = 8 and far out at z = 20.
+        for (z, want, tol) in [
+            (8.0, 1.138_141_557_265_830_076e-4, TAIL_TOL_8),
+            (20.0, 4.465_071_538_311_921_828e-10, TAIL_TOL_20),
+        ] {
+            let a = ad_sf_inf(z);
+            eprintln!(
+                "ADinf tail at {z}: {a:e}, relative error {:e}",
+                a / want - 1.0
+            );
+            assert!(
+                (a / want - 1.0).abs() < tol,
+                "tail at {z}: {a:e} vs {want:e}"
+            );
+        }
         assert!(ad_ln_sf_inf(1000.0).is_finite());
     }
 
