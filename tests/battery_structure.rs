@@ -324,6 +324,7 @@ fn linear_complexity_law() {
 // Exact probabilities.
 
 #[test]
+#[allow(clippy::excessive_precision)] // reference values keep their printed digits
 fn rank_probabilities_sum_to_one() {
     for l in [2u32, 3, 5, 8, 31, 32, 60, 64, 1000, 19968] {
         let s: f64 = (0..=l).map(|r| rank_ln_probability(l, l, r).exp()).sum();

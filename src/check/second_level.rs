@@ -442,6 +442,7 @@ mod tests {
     const TAIL_TOL_20: f64 = 4.5e-5;
 
     #[test]
+    #[allow(clippy::excessive_precision)] // reference values keep their printed digits
     fn asymptotic_distribution() {
         for (z, want) in [
             (0.5, 0.253_185_626_469_655_515_6),
