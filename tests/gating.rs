@@ -264,3 +264,30 @@ fn alpha_out_of_range_is_refused() {
     let (code, _) = run(&["run", "pcg32", "--check", "period", "--alpha", "1"]);
     assert_eq!(code, 2);
 }
+
+#[test]
+fn replicate_both_ways_in_one_run() {
+    // With the suspect band at 0.1 (fixed seeds), four good generators give suspects of both
+    // kinds: some recover (both fresh-seed replications pass: the check passes), some do not
+    // (one is suspect again: the check fails, and so does the run). Without --replicate the
+    // same suspects pass the run.
+    let specs = ["pcg32", "xoshiro256++", "splitmix64", "mt19937"];
+    let band = ["--suspect-below", "0.1"];
+    let (code, j) = run_args(&with(&specs, &[&band[..], &["--replicate", "2"]].concat()));
+    let replicated: Vec<_> = checks(&j)
+        .into_iter()
+        .filter(|c| c.get("replications").is_some())
+        .collect();
+    let recovered = replicated.iter().filter(|c| verdict(c) == "pass").count();
+    let not = replicated.iter().filter(|c| verdict(c) == "fail").count();
+    assert!(
+        recovered >= 1 && not >= 1,
+        "{recovered} recovered, {not} not: {replicated:?}"
+    );
+    assert_eq!(recovered + not, replicated.len());
+    assert_eq!(code, 1);
+    let (code, j) = run_args(&with(&specs, &band));
+    assert!(checks(&j).iter().any(|c| verdict(c) == "suspect"));
+    assert!(checks(&j).iter().all(|c| verdict(c) != "fail"));
+    assert_eq!(code, 0);
+}
