@@ -408,7 +408,7 @@ fn collision_tail_at_smoke_size_from_the_exact_occupancy_law() {
     eprintln!("collision n=2^20 k=2^32: false-alarm rate at the suspect band {rate:.3e}");
     // Poisson is slightly too wide here (variance E C·(1 − (4/3)·n/k)), so conservative, and
     // the count is discrete: at most 2e-3, and not far below it (1.95e-3).
-    assert!(rate <= 2e-3 && rate >= 1.9e-3, "{rate}");
+    assert!((1.9e-3..=2e-3).contains(&rate), "{rate}");
 }
 
 #[test]
@@ -457,32 +457,32 @@ fn linear_complexity_tail_at_smoke_size_from_rueppels_law() {
     assert!((rate - want).abs() < 1e-12, "{rate} vs {want}");
 }
 
-/// The smoke checks whose null is a chi-square approximation, cheap enough for 10^4 seeds.
-const TAIL_REPLICATED: &[&str] = &[
-    "frequency",
-    "serial",
-    "serial-overlapping",
-    "gap",
-    "poker",
-    "coupon",
-    "max-of-t",
-    "permutation",
-    "matrix-rank",
-    "linear-complexity",
+/// The smoke checks whose null is a chi-square approximation, with the seeds each gets:
+/// 10^4 where a run costs a few milliseconds, 3000 for the dearer ones (linear complexity's
+/// rate is exact, above; it is replicated as a cross-check).
+const TAIL_REPLICATED: &[(&str, u64)] = &[
+    ("frequency", 10_000),
+    ("serial", 3_000),
+    ("serial-overlapping", 10_000),
+    ("gap", 10_000),
+    ("poker", 10_000),
+    ("coupon", 10_000),
+    ("max-of-t", 3_000),
+    ("permutation", 3_000),
+    ("matrix-rank", 3_000),
+    ("linear-complexity", 3_000),
 ];
 
 #[test]
-#[ignore = "10^4 seeds of ten smoke checks at their sizes (~15 min on a busy 2-core machine): cargo test --test tests tail_calibration -- --ignored --nocapture"]
+#[ignore = "10^4 or 3000 seeds of ten smoke checks at their sizes (~10 min in release on a busy 2-core machine): cargo test --release --test tests tail_calibration -- --ignored --nocapture"]
 fn tail_calibration_at_the_suspect_band() {
-    const SEEDS: u64 = 10_000;
     let rate = 2.0 * SUSPECT_TAIL;
     let mut failures = Vec::new();
-    for (i, c) in smoke_checks()
-        .iter()
-        .filter(|c| TAIL_REPLICATED.contains(&c.id()))
-        .enumerate()
-    {
-        let os = outcomes(c.as_ref(), SEEDS, 5000 + i as u64);
+    for (i, c) in smoke_checks().iter().enumerate() {
+        let Some(&(_, seeds)) = TAIL_REPLICATED.iter().find(|(id, _)| *id == c.id()) else {
+            continue;
+        };
+        let os = outcomes(c.as_ref(), seeds, 5000 + i as u64);
         let k = os
             .iter()
             .filter(|o| {
@@ -490,11 +490,11 @@ fn tail_calibration_at_the_suspect_band() {
                     .is_some_and(|p| p.ln_min_tail() <= SUSPECT_TAIL.ln())
             })
             .count() as u64;
-        let over = discrete::binomial_pvalue(SEEDS, rate, k).unwrap().p();
+        let over = discrete::binomial_pvalue(seeds, rate, k).unwrap().p();
         let label = format!("{} {}", c.id(), serde_json::to_string(&c.params()).unwrap());
         eprintln!(
-            "{label:<70} {k:>3} of {SEEDS} alarmed: rate {:.2e} (band 2e-3; P(K ≥ k) {over:.3})",
-            k as f64 / SEEDS as f64
+            "{label:<70} {k:>3} of {seeds} alarmed: rate {:.2e} (band 2e-3; P(K ≥ k) {over:.3})",
+            k as f64 / seeds as f64
         );
         if over < RATE_LEVEL {
             failures.push(label);
