@@ -15,6 +15,7 @@ mod fuzz;
 mod gating;
 mod generators;
 mod ks;
+mod ks_large_n;
 mod layers;
 mod numbers;
 mod partial;
