@@ -474,7 +474,7 @@ const TAIL_REPLICATED: &[(&str, u64)] = &[
 ];
 
 #[test]
-#[ignore = "10^4 or 3000 seeds of ten smoke checks at their sizes (~10 min in release on a busy 2-core machine): cargo test --release --test tests tail_calibration -- --ignored --nocapture"]
+#[ignore = "10^4 or 3000 seeds of ten smoke checks at their sizes (32 min in release on a busy 2-core machine; the rates are quoted in the README): cargo test --release --test tests tail_calibration -- --ignored --nocapture"]
 fn tail_calibration_at_the_suspect_band() {
     let rate = 2.0 * SUSPECT_TAIL;
     let mut failures = Vec::new();
