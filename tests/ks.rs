@@ -385,6 +385,11 @@ mod props {
             }
             let a = smirnov::asymptotic_sf(n, d).unwrap();
             prop_assert!((0.0..=1.0).contains(&a));
+            // Not only a probability: close to the exact tail (documented: a few parts in
+            // 10^3 at n = 100), here within 5e-3 absolute from n = 60 on (was: range only).
+            if n >= 60 {
+                prop_assert!((a - s).abs() < 5e-3, "n={} d={}: {} vs {}", n, d, a, s);
+            }
         }
 
         #[test]
