@@ -120,7 +120,46 @@ fn every_check_in_the_catalog_is_planned_or_skipped() {
                     .iter()
                     .flat_map(|c| c.check.split(" for ").next().unwrap().split(", "))
                     .collect();
-                assert!(plan.skipped.iter().all(|c| !c.reason.is_empty()));
+                // Every skipped line gives its check's own documented reason (before: only a
+                // non-empty one); the planner's own skips name what rules the check out.
+                for sk in &plan.skipped {
+                    let first = sk.check.split(" for ").next().unwrap().split(", ").next();
+                    let row = check::catalog()
+                        .into_iter()
+                        .find(|c| Some(c.id) == first)
+                        .unwrap_or_else(|| panic!("`{}` is no check", sk.check));
+                    let want: Vec<&str> = match row.scene {
+                        check::api::SceneRole::PerSampler { unused } => vec![unused],
+                        check::api::SceneRole::Skipped {
+                            reason: check::api::SkipReason::Always(r),
+                            ..
+                        } => vec![r],
+                        check::api::SceneRole::Skipped {
+                            reason:
+                                check::api::SkipReason::ByPeriod {
+                                    lcg,
+                                    documented,
+                                    unknown,
+                                },
+                            ..
+                        } => vec![lcg, documented, unknown],
+                        check::api::SceneRole::Planned => {
+                            assert!(
+                                sk.reason.len() > 10 && !sk.reason.contains("TODO"),
+                                "{name} / {generator}: {}: `{}`",
+                                sk.check,
+                                sk.reason
+                            );
+                            continue;
+                        }
+                    };
+                    assert!(
+                        want.contains(&sk.reason.as_str()),
+                        "{name} / {generator}: {}: `{}` is not one of {want:?}",
+                        sk.check,
+                        sk.reason
+                    );
+                }
                 for c in check::catalog() {
                     assert!(
                         planned.contains(&c.id) || skipped.contains(&c.id),
@@ -234,12 +273,14 @@ fn pictures_show_minstd_per_pixel_seeding_and_cosine_winning_at_equal_time() {
     use rngharness::bench::picture::render_all;
     // 64×64 at 8 spp, seed 1. MINSTD seeded with consecutive pixel indices gives nearby pixels
     // related directions: the largest correlation of their errors over small offsets is 0.25
-    // (measured), against 0.043 for MT19937 — about the largest of 24 draws of sd ≈ 1/60 noise.
+    // (measured by this test's `neighbour_correlation`, printed with --nocapture), against
+    // 0.043 for MT19937 — about the largest of 24 draws of sd ≈ 1/60 noise.
     // Cosine beats uniform at equal time (RMSE ratio ≈ 0.55).
     let imgs = render_all(64, 8, 1).unwrap();
     let reference = &imgs[4].pixels;
     let minstd = neighbour_correlation(&imgs[0].pixels, reference, 64);
     let mt = neighbour_correlation(&imgs[1].pixels, reference, 64);
+    println!("neighbour correlation of errors: MINSTD {minstd:.3}, MT19937 {mt:.3}");
     assert!(minstd > 0.15, "MINSTD neighbour correlation {minstd}");
     assert!(mt < 0.1, "MT19937 neighbour correlation {mt}");
     assert!(

@@ -267,7 +267,8 @@ fn gauss_nu2(m: u128, a: u128) -> u128 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
+    // No persistence file: a fixed seed alone decides the cases (a failure prints its input).
+    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn two_dimensions_agree_with_gauss_reduction(m in 2u128..(1 << 61), a_frac in 0.0f64..1.0) {
@@ -304,8 +305,9 @@ proptest! {
 
 #[test]
 fn large_moduli_known_values() {
-    // Independent cross-check: an exact-rational LLL + Fincke–Pohst enumeration written
-    // separately in Python (fractions.Fraction, no floating point) gave these ν_t², t = 2..8.
+    // Independent cross-check: an exact-rational LLL + Fincke–Pohst enumeration in Python
+    // (fixtures/scripts/spectral_exact.py: fractions.Fraction, no floating point decides
+    // anything) gives these ν_t², t = 2..8.
     let cases: [(u128, u128, [u128; 7]); 2] = [
         (
             1 << 64,
@@ -343,7 +345,8 @@ fn large_moduli_known_values() {
 
 #[test]
 fn dimension_twelve_and_beyond() {
-    // MINSTD up to t = 12 (t ≥ 7 values cross-checked by the same Python script), and a
+    // MINSTD up to t = 12 (t = 2..6 are Knuth's table; all eleven are printed by
+    // fixtures/scripts/spectral_exact.py), and a
     // 64-bit modulus up to MAX_DIM to exercise the widest integers.
     let r = spectral_test(MINSTD_M, 16807, 1, 12).unwrap();
     let got: Vec<u128> = r.dims.iter().map(|d| d.nu2).collect();
