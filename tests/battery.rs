@@ -46,14 +46,20 @@ fn randu_fails_smoke_on_exactly_its_known_defects() {
     // Before: "more than half of the judged checks failed", which RANDU met by one check.
     // Now the exact list (fixed seed 12345): its lattice, the point-set tests, the low bits
     // (r = 16..24 look at bits 8..15 of 31) and GF(2) rank; its period is suspect by the
-    // √period rule; the tests of its high bits pass.
+    // √period rule; its packed lowest bits (fold=1: bit 0 of a power-of-two LCG alternates)
+    // fail rank and linear complexity; the tests of its high bits pass.
     let (o, j) = run(&["run", "randu", "--profile", "smoke"]);
     assert_eq!(o.status.code(), Some(1));
     let checks = j["generators"][0]["checks"].as_array().unwrap();
     let verdict_of = |c: &serde_json::Value| {
         let r = c["params"].get("r").and_then(|r| r.as_u64()).unwrap_or(0);
+        let view = c["params"]
+            .get("view")
+            .and_then(|v| v.as_str())
+            .map(|v| format!("@{v}"))
+            .unwrap_or_default();
         (
-            format!("{}:r={r}", c["id"].as_str().unwrap()),
+            format!("{}{view}:r={r}", c["id"].as_str().unwrap()),
             c["verdict"]["kind"].as_str().unwrap().to_string(),
         )
     };
@@ -77,6 +83,8 @@ fn randu_fails_smoke_on_exactly_its_known_defects() {
             "poker:r=20",
             "coupon:r=24",
             "matrix-rank:r=20",
+            "matrix-rank@fold=1:r=0",
+            "linear-complexity@fold=1:r=0",
         ],
         "{got:?}"
     );
