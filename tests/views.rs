@@ -193,3 +193,38 @@ fn few_bit_views_are_skipped_where_a_grid_would_fail_them() {
         stderr(&o)
     );
 }
+
+/// Native 64-bit words: the cell tests take d = 2^64 (every bit of a word as one
+/// coordinate), rank rows of 64 bits, and linear complexity the lowest bit (63 from the top);
+/// each catches the linear engine it should and passes a good one.
+#[test]
+fn native_64_bit_checks_use_every_bit() {
+    let run = |g: &str, check: &str| -> (Option<i32>, Value) {
+        let o = bin()
+            .args(["run", g, "--check", check, "--json", "-", "-q"])
+            .output()
+            .unwrap();
+        let j: Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{g} {check}: {e} {}", stderr(&o)));
+        (o.status.code(), j["generators"][0]["checks"][0].clone())
+    };
+    let (code, c) = run("xoshiro256++", "birthday-spacings:n=2^20,d=2^64,t=1");
+    assert_eq!(code, Some(0));
+    assert_eq!(c["figures"]["cells_log2"], 64);
+    let (code, _) = run("xoshiro256++", "collision:n=2^20,d=2^64,t=1");
+    assert_eq!(code, Some(0));
+    let (code, _) = run("xorshift64", "matrix-rank:n=500,l=64,s=64");
+    assert_eq!(code, Some(1));
+    let (code, _) = run("splitmix64", "matrix-rank:n=500,l=64,s=64");
+    assert_eq!(code, Some(0));
+    let (code, c) = run("xorshift128+", "linear-complexity:bit=63,bits=2^12");
+    assert_eq!(code, Some(1), "{c}");
+    let (code, _) = run("xorshift128+", "linear-complexity:bit=0,bits=2^12");
+    assert_eq!(code, Some(0), "the top bit of a + engine is not linear");
+    let o = bin()
+        .args(["run", "splitmix64", "--check", "collision:d=2^65,t=1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("beyond 2^64"), "{}", stderr(&o));
+}

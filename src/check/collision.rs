@@ -113,7 +113,7 @@ pub const MAX_POINTS: u64 = 1 << 28;
 impl CellParams {
     fn from_params(p: &CheckParams, what: &str, n: u64, d: u64) -> Result<Self> {
         let n = p.u64_or("n", n)?;
-        let d = p.u64_or("d", d)?;
+        let d = p.u128_or("d", d as u128)?;
         let t = p.u64_or("t", 2)?;
         let r = p.u64_or("r", 0)?;
         p.finish()?;

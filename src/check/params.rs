@@ -57,6 +57,23 @@ impl CheckParams {
         }
     }
 
+    /// An integer parameter up to 2^64 inclusive (a number of cells per coordinate may be
+    /// 2^64: every bit of a 64-bit word), or `default`.
+    pub fn u128_or(&self, key: &str, default: u128) -> Result<u128> {
+        self.used.borrow_mut().push(key.to_string());
+        match self.values.get(key) {
+            None => Ok(default),
+            Some(v) => {
+                let what = format!("check {}: {key}", self.check);
+                let n = parse_number(v, &what)?;
+                if n > 1u128 << 64 {
+                    return Err(Error::invalid(what, format!("`{v}` is above 2^64")));
+                }
+                Ok(n)
+            }
+        }
+    }
+
     /// An optional integer parameter.
     pub fn u64_opt(&self, key: &str) -> Result<Option<u64>> {
         if self.values.contains_key(key) {
