@@ -238,3 +238,58 @@ fn a_finite_stream_is_never_rewound() {
     assert_eq!(j["summary"]["pass"], 1);
     assert_eq!(j["summary"]["not_run"], 1);
 }
+
+/// Batches (`fill_words`, decoded straight from the reader's buffer) give the same words as
+/// one word at a time, for every binary format, also when the bytes arrive in pieces of 7
+/// (words split across reads), and one trailing byte is a word of u8 but an error naming the
+/// split word for the wider formats.
+#[test]
+fn batched_decoding_equals_word_by_word_across_split_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes = Vec::new();
+    for i in 0..3001u64 {
+        bytes.extend_from_slice(&i.wrapping_mul(0x9e37_79b9_7f4a_7c15).to_le_bytes());
+    }
+    let path = dir.path().join("w.bin");
+    std::fs::write(&path, &bytes).unwrap();
+    let batched = |spec: &str| -> (Vec<u64>, Option<String>) {
+        let mut g = GeneratorSpec::parse(spec)
+            .unwrap()
+            .build(Seed::Derived(1))
+            .unwrap();
+        let mut got = Vec::new();
+        let mut buf = vec![0u64; 1000];
+        loop {
+            let n = g.fill_words(&mut buf);
+            got.extend_from_slice(&buf[..n]);
+            if n < buf.len() {
+                break;
+            }
+        }
+        let err = g.take_error().map(|e| e.to_string());
+        let _ = g.close();
+        (got, err)
+    };
+    for format in ["u8", "u16le", "u16be", "u32le", "u32be", "u64le", "u64be"] {
+        let (want, none) = drain(open(&path, format).unwrap().as_mut());
+        assert!(none.is_none());
+        let (got, err) = batched(&format!("file:{},{format}", path.display()));
+        assert_eq!((&got, &err), (&want, &None), "{format} from the file");
+        // The same bytes and one more, from a command that writes 7 bytes at a time.
+        let cmd = format!(
+            "cmd:python3 -c \"import sys; d=open('{}','rb').read()+bytes([1])\n\
+             for k in range(0, len(d), 7): sys.stdout.buffer.write(d[k:k+7]); sys.stdout.buffer.flush()\",{format}",
+            path.display()
+        );
+        let (got, err) = batched(&cmd);
+        if format == "u8" {
+            assert_eq!(got[..want.len()], want[..]);
+            assert_eq!(got[want.len()..], [1]);
+            assert_eq!(err, None);
+        } else {
+            assert_eq!(got, want, "{format} in pieces of 7");
+            let e = err.unwrap_or_default();
+            assert!(e.contains("middle of a word"), "{format}: {e}");
+        }
+    }
+}

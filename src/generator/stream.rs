@@ -548,6 +548,45 @@ impl StreamGenerator {
     }
 }
 
+/// Decode whole binary words of `width` bits from `bytes` into `out` (equal counts).
+fn decode(bytes: &[u8], out: &mut [u64], width: u32, endian: Endian) {
+    let little = endian == Endian::Little;
+    match width {
+        8 => out.iter_mut().zip(bytes).for_each(|(o, &b)| *o = b as u64),
+        16 => {
+            for (o, c) in out.iter_mut().zip(bytes.chunks_exact(2)) {
+                let a = [c[0], c[1]];
+                *o = if little {
+                    u16::from_le_bytes(a)
+                } else {
+                    u16::from_be_bytes(a)
+                } as u64;
+            }
+        }
+        32 => {
+            for (o, c) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+                let a = [c[0], c[1], c[2], c[3]];
+                *o = if little {
+                    u32::from_le_bytes(a)
+                } else {
+                    u32::from_be_bytes(a)
+                } as u64;
+            }
+        }
+        _ => {
+            for (o, c) in out.iter_mut().zip(bytes.chunks_exact(8)) {
+                let mut a = [0u8; 8];
+                a.copy_from_slice(c);
+                *o = if little {
+                    u64::from_le_bytes(a)
+                } else {
+                    u64::from_be_bytes(a)
+                };
+            }
+        }
+    }
+}
+
 /// A child's exit status in words.
 fn how_it_ended(status: std::process::ExitStatus) -> String {
     match status.code() {
@@ -616,6 +655,54 @@ impl Generator for StreamGenerator {
             return Some(w);
         }
         self.read_word()
+    }
+    /// Binary words are decoded straight out of the reader's buffer, a buffer at a time
+    /// (no per-word call through the reader): what makes a user's generator on stdin cost
+    /// about what a built-in does. A word split across two buffers, the end, and every
+    /// error go through [`StreamGenerator::read_word`], so they are reported the same way.
+    fn fill_words(&mut self, out: &mut [u64]) -> usize {
+        let mut done = 0;
+        if !out.is_empty()
+            && let Some(w) = self.peeked.take()
+        {
+            out[0] = w;
+            done = 1;
+        }
+        let Format::Binary { width, endian } = self.format else {
+            while done < out.len() {
+                match self.read_word() {
+                    Some(w) => out[done] = w,
+                    None => break,
+                }
+                done += 1;
+            }
+            return done;
+        };
+        let n = (width / 8) as usize;
+        while done < out.len() && !self.ended {
+            let whole = match self.reader.fill_buf() {
+                Ok(buf) => {
+                    let k = (buf.len() / n).min(out.len() - done);
+                    decode(&buf[..k * n], &mut out[done..done + k], width, endian);
+                    k
+                }
+                Err(_) => 0,
+            };
+            if whole == 0 {
+                match self.read_word() {
+                    Some(w) => {
+                        out[done] = w;
+                        done += 1;
+                    }
+                    None => break,
+                }
+                continue;
+            }
+            self.reader.consume(whole * n);
+            self.read += whole as u64;
+            done += whole;
+        }
+        done
     }
     fn words_read(&self) -> Option<u64> {
         Some(self.read - self.peeked.is_some() as u64)
