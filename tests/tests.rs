@@ -13,6 +13,7 @@ mod examples;
 mod fuzz;
 mod gating;
 mod generators;
+mod hashes;
 mod ks;
 mod layers;
 mod numbers;

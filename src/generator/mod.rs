@@ -20,6 +20,8 @@ pub mod builtin;
 pub mod core;
 pub mod cycle;
 pub mod draw;
+pub mod family;
+pub mod hash;
 pub mod lcg;
 pub mod modern;
 pub mod mt;

@@ -338,6 +338,8 @@ fn seed_space(spec: &GeneratorSpec) -> Option<SeedSpace> {
         GeneratorSpec::BuiltIn(b) => Some(b.seed_space()),
         GeneratorSpec::Pit { inner, .. } => seed_space(inner),
         GeneratorSpec::Stream { .. } => None,
+        GeneratorSpec::Hash { .. } => Some(SeedSpace::bits(32)),
+        GeneratorSpec::Family { .. } => Some(SeedSpace::bits(64)),
     }
 }
 

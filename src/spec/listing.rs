@@ -34,6 +34,17 @@ pub const FORMS: &[Listed] = &[
         description: "a sampler's PIT values as 53-bit words: pit:SAMPLER[@GENERATOR] (default \
                       mt19937), so the whole battery tests a warp",
     },
+    Listed {
+        name: "hash",
+        description: "a renderer's hash (see the hashes): hash:NAME[@counter|@raster=WxH][,frames=F]\
+                      [,seed=S]; the seed is the first counter value or frame",
+    },
+    Listed {
+        name: "family",
+        description: "many streams of a built-in read side by side: family:SPEC@SEEDING[,streams=N]\
+                      [,depth=D][,order=across|serial][,seed=S]; SEEDING seq[=B] (seed B + k), \
+                      hash=NAME, stream (PCG32 ids), jump (substreams); default 4096 × 16, across",
+    },
 ];
 
 /// Every name the grammar accepts, with a one-line description: the rows of

@@ -6,6 +6,8 @@
 //!          | "stdin" [":" FORMAT]                    words from standard input
 //!          | "cmd:" COMMAND ["," FORMAT]            words from a shell command's stdout
 //!          | "pit:" SAMPLER ["@" SPEC]              a sampler's PIT values (default SPEC mt19937)
+//!          | "hash:" HASH ["@" LAYOUT]              a renderer's hash on a counter or a raster
+//!          | "family:" SPEC "@" SEEDING [",…"]      many streams of a built-in, side by side
 //! PARAM   := KEY "=" NUMBER
 //! NUMBER  := decimal | 0x hex | 2^k | 2^k-d | 2^k+d
 //! FORMAT  := u8 | u16le | u16be | u32le | u32be | u64le | u64be
@@ -19,6 +21,9 @@
 //! and `c`. `pit:` splits at the first `@`: the sampler spec (`ggx:alpha=0.1`) before it,
 //! any generator spec after it, whose seed seeds the stream.
 //!
+//! The renderer's forms `hash:` and `family:` have their own grammar ([`renderer`]):
+//! `hash:pcg3d@raster=1920x1080,frames=64`, `family:minstd@seq=1,streams=2^18,depth=32`.
+//!
 //! The grammar sits above both [`generator`](crate::generator) and
 //! [`sampler`](crate::sampler): `pit:` builds a sampler from the sampler registry, and the
 //! other forms build generators; neither of those modules refers to specs.
@@ -26,12 +31,16 @@
 mod listing;
 mod number;
 mod params;
+mod renderer;
 
 pub use crate::generator::builtin::{BuiltInSpec, DocumentedPeriod};
 pub use listing::{BUILT_INS, FORMS, Listed};
 pub use number::{parse_count, parse_number};
 
 use crate::generator::core::Generator;
+use crate::generator::family::Family;
+use crate::generator::hash::Hash;
+use crate::generator::hash::source::{HashGenerator, Layout};
 use crate::generator::lcg::LcgParams;
 use crate::generator::registry;
 use crate::generator::seed::Seed;
@@ -64,6 +73,22 @@ pub enum GeneratorSpec {
         sampler: String,
         /// The generator that drives it.
         inner: Box<GeneratorSpec>,
+    },
+    /// A hash evaluated on a counter or a raster ([`HashGenerator`]).
+    Hash {
+        /// The hash.
+        hash: Hash,
+        /// How its inputs are laid out.
+        layout: Layout,
+        /// The seed the spec gives (`seed=S`): the first counter value or frame.
+        seed: Option<u64>,
+    },
+    /// Many streams of one built-in ([`Family`]).
+    Family {
+        /// The family.
+        family: Family,
+        /// The seed the spec gives (`seed=S`).
+        seed: Option<u64>,
     },
 }
 
@@ -128,6 +153,23 @@ impl GeneratorSpec {
                     format,
                 });
             }
+            "hash" => {
+                let (hash, layout, seed) = renderer::parse_hash(rest.unwrap_or(""), &what)?;
+                if let Some(s) = seed
+                    && s > u32::MAX as u64
+                {
+                    return Err(Error::invalid(
+                        format!("{what}: seed"),
+                        format!("a hash's first input is a 32-bit word, got {s}"),
+                    ));
+                }
+                return Ok(GeneratorSpec::Hash { hash, layout, seed });
+            }
+            "family" => {
+                let (family, seed) =
+                    renderer::parse_family(rest.unwrap_or(""), &what, GeneratorSpec::parse)?;
+                return Ok(GeneratorSpec::Family { family, seed });
+            }
             "pit" => {
                 let body = rest.unwrap_or("").trim();
                 let (sampler, inner) = body.split_once('@').unwrap_or((body, "mt19937"));
@@ -176,7 +218,10 @@ impl GeneratorSpec {
     pub fn built_in(&self) -> Option<&BuiltInSpec> {
         match self {
             GeneratorSpec::BuiltIn(b) => Some(b),
-            GeneratorSpec::Stream { .. } | GeneratorSpec::Pit { .. } => None,
+            GeneratorSpec::Stream { .. }
+            | GeneratorSpec::Pit { .. }
+            | GeneratorSpec::Hash { .. }
+            | GeneratorSpec::Family { .. } => None,
         }
     }
 
@@ -185,6 +230,7 @@ impl GeneratorSpec {
         match self {
             GeneratorSpec::Stream { .. } => None,
             GeneratorSpec::Pit { inner, .. } => inner.spec_seed(),
+            GeneratorSpec::Hash { seed, .. } | GeneratorSpec::Family { seed, .. } => *seed,
             _ => self.built_in().and_then(BuiltInSpec::seed),
         }
     }
@@ -194,6 +240,7 @@ impl GeneratorSpec {
         match self {
             GeneratorSpec::Stream { .. } => false,
             GeneratorSpec::Pit { inner, .. } => inner.is_seedable(),
+            GeneratorSpec::Hash { .. } | GeneratorSpec::Family { .. } => true,
             _ => self.built_in().is_some_and(|b| b.generator().seedable()),
         }
     }
@@ -226,6 +273,10 @@ impl GeneratorSpec {
                 Source::Command(c) => format!("cmd:{c},{}", format.name()),
             },
             GeneratorSpec::Pit { sampler, inner } => format!("pit:{sampler}@{}", inner.canonical()),
+            GeneratorSpec::Hash { hash, layout, .. } => {
+                format!("hash:{}@{}", hash.name(), layout.canonical())
+            }
+            GeneratorSpec::Family { family, .. } => family.canonical(),
             GeneratorSpec::BuiltIn(b) => b.canonical(),
         }
     }
@@ -256,6 +307,11 @@ impl GeneratorSpec {
                 crate::sampler::registry::build(sampler)?,
                 inner.build(seed)?,
             ))),
+            GeneratorSpec::Hash { hash, layout, .. } => {
+                let start = seed.within(32, &self.canonical())? as u32;
+                Ok(Box::new(HashGenerator::new(*hash, *layout, start)))
+            }
+            GeneratorSpec::Family { family, .. } => Ok(Box::new(family.build(seed)?)),
             GeneratorSpec::BuiltIn(b) => b.build(seed),
         }
     }
