@@ -14,6 +14,7 @@ mod fuzz;
 mod gating;
 mod generators;
 mod hashes;
+mod interstream;
 mod ks;
 mod layers;
 mod numbers;

@@ -16,6 +16,7 @@ pub mod chi_square;
 pub mod classic;
 pub mod collision;
 pub mod cycle;
+pub mod interstream;
 pub mod ks;
 pub mod lattice;
 pub mod linear;

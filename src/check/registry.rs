@@ -6,7 +6,10 @@
 
 use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
-use super::{chi_square, classic, collision, cycle, ks, lattice, linear, period, sampler, serial};
+use super::{
+    chi_square, classic, collision, cycle, interstream, ks, lattice, linear, period, sampler,
+    serial,
+};
 use crate::{Error, Result};
 
 /// Every family's rows, in catalog order.
@@ -20,6 +23,7 @@ const FAMILIES: &[&[CheckInfo]] = &[
     classic::CATALOG,
     collision::CATALOG,
     linear::CATALOG,
+    interstream::CATALOG,
     sampler::CATALOG,
 ];
 

@@ -6,6 +6,7 @@ use crate::cmd::args::ListArgs;
 use rngharness::Result;
 use rngharness::check;
 use rngharness::generator::GENERATORS;
+use rngharness::generator::hash::{HASHES, RASTER_INPUTS};
 use rngharness::generator::stream::FORMAT_NAMES;
 use rngharness::profile::{self, Profile};
 use rngharness::sampler::SAMPLERS;
@@ -26,6 +27,15 @@ fn text() -> Result<String> {
         let _ = writeln!(out, "  {:<14} {}", b.name, b.description);
     }
     let _ = writeln!(out, "  stream formats: {}", FORMAT_NAMES.join(", "));
+    let _ = writeln!(out, "\nhashes (hash:NAME[@LAYOUT], family:SPEC@hash=NAME):");
+    for h in HASHES {
+        let _ = writeln!(
+            out,
+            "  {:<14} {} ({} in, {} out, {} bits)",
+            h.name, h.description, h.inputs, h.outputs, h.bits
+        );
+    }
+    let _ = writeln!(out, "  on a raster: {RASTER_INPUTS}");
     let _ = writeln!(out, "\nchecks (--check ID[:key=value,...]):");
     for c in check::catalog() {
         let _ = writeln!(out, "  {:<14} {}", c.id, c.description);
@@ -85,6 +95,21 @@ fn markdown() -> Result<String> {
             "| `{}` | {} | – | – | – |",
             f.name,
             cell(f.description)
+        );
+    }
+    let _ = writeln!(out, "\n#### Hashes\n");
+    let _ = writeln!(out, "On a raster: {RASTER_INPUTS}.\n");
+    let _ = writeln!(out, "| hash | what | words in | words out | bits |");
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- |");
+    for h in HASHES {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} | {} | {} |",
+            h.name,
+            cell(h.description),
+            h.inputs,
+            h.outputs,
+            h.bits
         );
     }
     let _ = writeln!(out, "\n#### Checks\n");
