@@ -166,8 +166,9 @@ impl GeneratorSpec {
                 return Ok(GeneratorSpec::Hash { hash, layout, seed });
             }
             "family" => {
-                let (family, seed) =
-                    renderer::parse_family(rest.unwrap_or(""), &what, GeneratorSpec::parse)?;
+                let (family, seed) = renderer::parse_family(rest.unwrap_or(""), &what, |s| {
+                    GeneratorSpec::parse(s).map(|g| g.built_in().cloned())
+                })?;
                 return Ok(GeneratorSpec::Family { family, seed });
             }
             "pit" => {

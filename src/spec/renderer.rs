@@ -20,6 +20,7 @@
 //! streams, D = 16 outputs each, read across.
 
 use super::number::{parse_number, parse_u64};
+use crate::generator::builtin::BuiltInSpec;
 use crate::generator::family::{Family, Order, Seeding};
 use crate::generator::hash::Hash;
 use crate::generator::hash::source::Layout;
@@ -118,11 +119,12 @@ pub(crate) fn parse_hash(body: &str, what: &str) -> Result<(Hash, Layout, Option
     Ok((hash, layout, seed))
 }
 
-/// A parsed `family:` body and its seed, if given. `inner` parses the generator's spec.
+/// A parsed `family:` body and its seed, if given. `inner` parses the generator's spec into
+/// the built-in it names (`None` for any other source).
 pub(crate) fn parse_family(
     body: &str,
     what: &str,
-    inner: impl Fn(&str) -> Result<super::GeneratorSpec>,
+    inner: impl Fn(&str) -> Result<Option<BuiltInSpec>>,
 ) -> Result<(Family, Option<u64>)> {
     let Some((gen_spec, rest)) = body.rsplit_once('@') else {
         return Err(Error::invalid(
@@ -130,8 +132,7 @@ pub(crate) fn parse_family(
             "use family:SPEC@SEEDING (seq, seq=B, hash=NAME, stream, jump)",
         ));
     };
-    let spec = inner(gen_spec)?;
-    let Some(b) = spec.built_in().cloned() else {
+    let Some(b) = inner(gen_spec)? else {
         return Err(Error::invalid(
             what.to_string(),
             format!("a family's streams are a built-in generator, not `{gen_spec}`"),

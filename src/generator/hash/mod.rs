@@ -230,6 +230,13 @@ impl Hash {
         self.eval([k, 0, 0, 0])
     }
 
+    /// h(y + h(f)): what a 1-word hash adds to x on row y of frame f.
+    #[inline]
+    pub fn row_offset(&self, y: u32, f: u32) -> u32 {
+        let h = |v: u32| self.eval([v, 0, 0, 0])[0];
+        h(y.wrapping_add(h(f)))
+    }
+
     /// The hash at pixel (x, y) of frame f of a raster `height` rows high, as a renderer
     /// calls it: a 1-word hash nested, h(x + h(y + h(f))) (Jarzynski and Olano's way of
     /// giving a 1-D hash more inputs); a 2-word hash on (x, y + height·f), frames stacked as
@@ -237,11 +244,7 @@ impl Hash {
     #[inline]
     pub fn at_pixel(&self, x: u32, y: u32, f: u32, height: u32) -> [u32; 4] {
         match self.info.inputs {
-            1 => {
-                let h = |v: u32| self.eval([v, 0, 0, 0])[0];
-                let inner = h(y.wrapping_add(h(f)));
-                self.eval([x.wrapping_add(inner), 0, 0, 0])
-            }
+            1 => self.eval([x.wrapping_add(self.row_offset(y, f)), 0, 0, 0]),
             2 => self.eval([x, y.wrapping_add(height.wrapping_mul(f)), 0, 0]),
             _ => self.eval([x, y, f, 0]),
         }

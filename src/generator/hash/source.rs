@@ -56,6 +56,10 @@ pub struct HashGenerator {
     out: [u32; 4],
     /// The next output word of `out` to emit (`outputs` when none is left).
     pos: usize,
+    /// The next pixel (x, y, frame from the start), for a raster.
+    pixel: [u32; 3],
+    /// h(y + h(f)) of the current row, for a 1-word hash on a raster.
+    row_offset: Option<u32>,
     name: String,
 }
 
@@ -69,6 +73,8 @@ impl HashGenerator {
             index: 0,
             out: [0; 4],
             pos: hash.info().outputs as usize,
+            pixel: [0; 3],
+            row_offset: None,
             name: format!("hash:{}@{}", hash.name(), layout.canonical()),
         }
     }
@@ -84,16 +90,31 @@ impl HashGenerator {
                 height,
                 frames,
             } => {
-                let (w, h) = (width as u64, height as u64);
-                let frame = i / (w * h);
-                let frame = match frames {
-                    Some(f) => frame % f as u64,
-                    None => frame,
+                // (x, y, frame) kept incrementally: no division per pixel.
+                let [x, y, frame] = self.pixel;
+                let f = self.start.wrapping_add(frame);
+                let out = if self.hash.info().inputs == 1 {
+                    // h(x + h(y + h(f))): the row's offset once per row.
+                    if x == 0 || self.row_offset.is_none() {
+                        self.row_offset = Some(self.hash.row_offset(y, f));
+                    }
+                    let off = self.row_offset.unwrap_or(0);
+                    self.hash.eval([x.wrapping_add(off), 0, 0, 0])
+                } else {
+                    self.hash.at_pixel(x, y, f, height)
                 };
-                let x = (i % w) as u32;
-                let y = ((i / w) % h) as u32;
-                let f = self.start.wrapping_add(frame as u32);
-                self.hash.at_pixel(x, y, f, height)
+                let mut next = [x + 1, y, frame];
+                if next[0] == width {
+                    next = [0, y + 1, frame];
+                    if next[1] == height {
+                        next = [0, 0, frame.wrapping_add(1)];
+                        if frames == Some(next[2]) {
+                            next[2] = 0;
+                        }
+                    }
+                }
+                self.pixel = next;
+                out
             }
         };
         self.index += 1;
@@ -124,7 +145,33 @@ impl Generator for HashGenerator {
     fn uniform_map(&self) -> UniformMap {
         UniformMap::TopBits { bits: self.bits() }
     }
-    crate::generator::core::infinite_batches!();
+    #[inline]
+    fn next_word(&mut self) -> Option<u64> {
+        Some(self.step())
+    }
+    fn fill_words(&mut self, out: &mut [u64]) -> usize {
+        let outputs = self.hash.info().outputs as usize;
+        let mut done = 0;
+        // The rest of the last evaluation, then whole evaluations straight into `out`.
+        while done < out.len() && self.pos < outputs {
+            out[done] = self.step();
+            done += 1;
+        }
+        let whole = (out.len() - done) / outputs;
+        for chunk in out[done..done + whole * outputs].chunks_exact_mut(outputs) {
+            self.advance();
+            for (slot, &w) in chunk.iter_mut().zip(&self.out) {
+                *slot = w as u64;
+            }
+        }
+        self.pos = outputs;
+        done += whole * outputs;
+        while done < out.len() {
+            out[done] = self.step();
+            done += 1;
+        }
+        out.len()
+    }
 }
 
 #[cfg(test)]
