@@ -33,6 +33,7 @@
 //! timings depends only on the run seed, not on threads or on which other configurations ran.
 
 pub mod estimators;
+pub mod noise;
 pub mod picture;
 
 use std::time::Instant;

@@ -47,6 +47,8 @@ pub enum Command {
     /// Render the comparison pictures (MINSTD vs MT19937 per-pixel seeding at equal samples;
     /// uniform vs cosine sampling at equal time) as PNGs.
     Render(RenderArgs),
+    /// A source over a square raster as a PNG and its 2-D power spectrum (a renderer's noise).
+    Noise(NoiseArgs),
     /// Test a Monte Carlo warp (built-in or samples from a file) against its exact pdf.
     Sampler(SamplerArgs),
     /// The spectral test of LCGs and lattice plots of any generator (pairs, triples, S_t).
@@ -68,6 +70,22 @@ pub struct RenderArgs {
     pub spp: u64,
     /// Seed of the global streams.
     #[arg(long, short = 's', default_value_t = 1)]
+    pub seed: u64,
+    /// Folder for the PNGs and the JSON summary.
+    #[arg(long, default_value = "reports")]
+    pub out: PathBuf,
+}
+
+/// `noise`.
+#[derive(Debug, Args)]
+pub struct NoiseArgs {
+    /// The source (e.g. `hash:pcg3d@raster=512x512`, `family:minstd@seq=1,streams=2^18`).
+    pub spec: String,
+    /// Picture side in pixels.
+    #[arg(long, default_value_t = 512)]
+    pub size: usize,
+    /// Seed of the source (a hash's first frame).
+    #[arg(long, short = 's', default_value_t = 0)]
     pub seed: u64,
     /// Folder for the PNGs and the JSON summary.
     #[arg(long, default_value = "reports")]

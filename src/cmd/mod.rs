@@ -7,6 +7,7 @@ mod bench;
 mod dist;
 mod lattice;
 mod list;
+mod noise;
 mod output;
 mod plan;
 mod progress;
@@ -35,6 +36,7 @@ pub fn main() -> u8 {
         Command::List(args) => list::command(&args),
         Command::Plan(args) => plan::command(&args),
         Command::Render(args) => render::command(&args),
+        Command::Noise(args) => noise::command(&args),
         Command::Bench(args) => bench::command(&args),
         Command::Sampler(args) => sampler::command(&args),
         Command::Lattice(args) => lattice::command(&args),
