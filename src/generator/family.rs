@@ -384,7 +384,7 @@ mod tests {
     #[test]
     fn lcg_jump_streams_are_one_sequence_cut_in_pieces() {
         let f = Family::new(
-            inner("lcg:m=2^16,a=69069,c=1"),
+            inner("lcg:m=2^16,a=3533,c=1"),
             Seeding::Jump,
             4,
             3,
@@ -395,7 +395,7 @@ mod tests {
         let mut g = f.build(Seed::Exact(5)).unwrap();
         let mut w = vec![0; 12];
         g.fill_words(&mut w);
-        let mut one = inner("lcg:m=2^16,a=69069,c=1")
+        let mut one = inner("lcg:m=2^16,a=3533,c=1")
             .build(Seed::Exact(5))
             .unwrap();
         let mut seq = vec![0; 3 * (1 << 14) + 3];
