@@ -123,6 +123,14 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         include_str!("profiles/scenes/deep-bounces.toml"),
     ),
     ("tiny", include_str!("profiles/scenes/tiny.toml")),
+    (
+        "per-pixel-minstd",
+        include_str!("profiles/scenes/per-pixel-minstd.toml"),
+    ),
+    (
+        "hash-pcg3d",
+        include_str!("profiles/scenes/hash-pcg3d.toml"),
+    ),
 ];
 
 /// The 1-based line of `key = …` in `text`, for error messages.
@@ -396,6 +404,51 @@ impl Plan {
                 "dependence between the {t} successive numbers of a path's first dimensions"
             ),
         });
+        // Streams side by side: a hash raster, a family, or a built-in seeded per pixel.
+        let pixels = w as u128 * h as u128;
+        match (&spec, &scene.streams) {
+            (GeneratorSpec::Hash { layout, .. }, _) => match layout {
+                crate::generator::hash::source::Layout::Raster { frames, .. } => {
+                    let tiles = frames.unwrap_or(1).min(64);
+                    checks.push(PlannedCheck {
+                        check: format!("interstream:tiles={tiles}"),
+                        why: format!(
+                            "neighbouring pixels of the hash's raster, {tiles} frame(s): the \
+                             scene's noise must not correlate"
+                        ),
+                    });
+                }
+                crate::generator::hash::source::Layout::Counter => skipped.push(SkippedCheck {
+                    check: "interstream".into(),
+                    reason: "the hash runs on a counter, not a raster: give it \
+                             @raster=WxH for the neighbouring-pixel check"
+                        .into(),
+                }),
+            },
+            (GeneratorSpec::Family { .. }, _) => checks.push(PlannedCheck {
+                check: "interstream".into(),
+                why: "the family's neighbouring streams at equal positions".into(),
+            }),
+            (GeneratorSpec::BuiltIn(_), Streams::Named(n)) if n == "per-pixel" => {
+                let streams = pixels.min(1 << 16) as u64;
+                let depth = (d as u128 * scene.samples_per_pixel as u128)
+                    .min(crate::generator::family::MAX_TILE as u128 / streams as u128)
+                    .clamp(1, 64) as u64;
+                checks.push(PlannedCheck {
+                    check: format!("interstream:streams={streams},depth={depth}"),
+                    why: format!(
+                        "pixel k seeded with k + 1: the first {depth} numbers of {streams} \
+                         neighbouring pixels"
+                    ),
+                });
+            }
+            _ => skipped.push(SkippedCheck {
+                check: "interstream".into(),
+                reason: "one stream for the frame: no streams side by side (per-pixel seeding \
+                         or a hash raster plans it)"
+                    .into(),
+            }),
+        }
         let catalog = check::catalog();
         let sampler_checks: Vec<&CheckInfo> = catalog
             .iter()

@@ -249,3 +249,22 @@ fn pictures_show_minstd_per_pixel_seeding_and_cosine_winning_at_equal_time() {
     let png = rngharness::bench::picture::to_png(&imgs[0]).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 }
+
+#[test]
+fn per_pixel_and_hash_scenes_plan_the_interstream_check_and_others_skip_it() {
+    use rngharness::scene::{Plan, Scene};
+    let plan = |name: &str| Plan::from_scene(&Scene::load(name).unwrap()).unwrap();
+    let p = plan("per-pixel-minstd");
+    assert!(
+        p.checks
+            .iter()
+            .any(|c| c.check == "interstream:streams=65536,depth=32"),
+        "{:?}",
+        p.checks
+    );
+    let p = plan("hash-pcg3d");
+    assert!(p.checks.iter().any(|c| c.check == "interstream:tiles=64"));
+    let p = plan("fullhd-64spp");
+    let s = p.skipped.iter().find(|s| s.check == "interstream").unwrap();
+    assert!(s.reason.contains("one stream"), "{}", s.reason);
+}
