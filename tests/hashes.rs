@@ -125,3 +125,37 @@ fn the_cli_runs_hash_and_family_sources() {
         common::stderr(&o)
     );
 }
+
+#[test]
+fn noise_writes_the_picture_and_its_spectrum() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::run_in(
+        dir.path(),
+        &[
+            "noise",
+            "hash:lcg@raster=64x64",
+            "--size",
+            "64",
+            "--out",
+            ".",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+    let stem = "noise-hash_lcg_raster_64x64";
+    for ext in [".png", "-spectrum.png"] {
+        let bytes = std::fs::read(dir.path().join(format!("{stem}{ext}"))).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join(format!("{stem}.json"))).unwrap())
+            .unwrap();
+    assert_eq!(j["kind"], "noise");
+    assert!(j["noise"]["peak_log10_p"].as_f64().unwrap() < -10.0, "{j}");
+    let o = common::run_in(dir.path(), &["noise", "hash:pcg3d", "--size", "3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        common::stderr(&o).contains("--size"),
+        "{}",
+        common::stderr(&o)
+    );
+}
