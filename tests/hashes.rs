@@ -159,3 +159,29 @@ fn noise_writes_the_picture_and_its_spectrum() {
         common::stderr(&o)
     );
 }
+
+#[test]
+fn the_battery_runs_on_a_family_in_either_order() {
+    let dir = tempfile::tempdir().unwrap();
+    for order in ["across", "serial"] {
+        let spec = format!("family:mt19937@seq,streams=256,depth=16,order={order}");
+        let o = common::run_in(
+            dir.path(),
+            &[
+                "run",
+                &spec,
+                "--check",
+                "ks-uniform:n=2^14",
+                "--check",
+                "serial:t=2,s=4",
+                "--json",
+                "-",
+                "--quiet",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{order}: {}", common::stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["generators"][0]["spec"], spec.as_str());
+        assert_eq!(v["summary"]["pass"], 2, "{order}: {v}");
+    }
+}
