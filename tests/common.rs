@@ -8,7 +8,7 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// A reference file: `fixtures/reference/NAME` (copied from `../shared/reference/`; see
+/// A reference file: `fixtures/reference/NAME` (values from independent tools; see
 /// `fixtures/README.md`).
 pub fn reference(name: &str) -> PathBuf {
     root().join("fixtures/reference").join(name)

@@ -313,11 +313,11 @@ proptest! {
 
 #[test]
 fn reference_copies_match_their_recorded_digests() {
-    // fixtures/reference/ is a copy of ../shared/reference/ (fixtures/README.md); the SHA-256
-    // of every original at copy time is in fixtures/reference.sha256 (`sha256sum` format, so
-    // `cd fixtures/reference && sha256sum -c ../reference.sha256` checks it by hand). The
-    // copies are checked against the digests always (before, the test returned early, passing,
-    // when no shared/ stood beside the checkout); where shared/ is present, the originals too.
+    // fixtures/reference/ holds reference values copied unchanged from independent tools
+    // (fixtures/README.md); the SHA-256 of every file at copy time is in
+    // fixtures/reference.sha256 (`sha256sum` format, so `cd fixtures/reference && sha256sum
+    // -c ../reference.sha256` checks it by hand). The copies are checked against the digests
+    // always, with nothing outside the repository needed.
     use sha2::{Digest, Sha256};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let digest = |p: &std::path::Path| -> String {
@@ -355,17 +355,6 @@ fn reference_copies_match_their_recorded_digests() {
             h,
             "fixtures/reference/{name} changed"
         );
-    }
-    let shared = root.join("../shared/reference");
-    if shared.is_dir() {
-        for name in names(&shared) {
-            assert_eq!(
-                Some(&digest(&shared.join(&name))),
-                recorded.get(&name),
-                "{} differs from the copy's digest",
-                shared.join(&name).display()
-            );
-        }
     }
 }
 

@@ -14,6 +14,8 @@ mod exits;
 mod fuzz;
 mod gating;
 mod generators;
+mod hashes;
+mod interstream;
 mod ks;
 mod ks_large_n;
 mod layers;

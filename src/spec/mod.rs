@@ -8,6 +8,8 @@
 //!          | "pit:" SAMPLER ["@" SPEC]              a sampler's PIT values (default SPEC mt19937)
 //!          | VIEW "@" SPEC                          SPEC's words through a view, e.g. low=1@xoroshiro128+
 //! VIEW    := "low=" K | "high=" K | "rev" | "byte=" I | "halves" | "fold=" K
+//!          | "hash:" HASH ["@" LAYOUT]              a renderer's hash on a counter or a raster
+//!          | "family:" SPEC "@" SEEDING [",…"]      many streams of a built-in, side by side
 //! PARAM   := KEY "=" NUMBER
 //! NUMBER  := decimal | 0x hex | 2^k | 2^k-d | 2^k+d
 //! FORMAT  := u8 | u16le | u16be | u32le | u32be | u64le | u64be
@@ -24,6 +26,9 @@
 //! A view ([`View`]) applies to any spec, nested ones included (`fold=1@halves@…`), at most
 //! eight deep.
 //!
+//! The renderer's forms `hash:` and `family:` have their own grammar ([`renderer`]):
+//! `hash:pcg3d@raster=1920x1080,frames=64`, `family:minstd@seq=1,streams=2^18,depth=32`.
+//!
 //! The grammar sits above both [`generator`](crate::generator) and
 //! [`sampler`](crate::sampler): `pit:` builds a sampler from the sampler registry, and the
 //! other forms build generators; neither of those modules refers to specs.
@@ -31,12 +36,16 @@
 mod listing;
 mod number;
 mod params;
+mod renderer;
 
 pub use crate::generator::builtin::{BuiltInSpec, DocumentedPeriod};
 pub use listing::{BUILT_INS, FORMS, Listed};
 pub use number::{parse_count, parse_number};
 
 use crate::generator::core::Generator;
+use crate::generator::family::Family;
+use crate::generator::hash::Hash;
+use crate::generator::hash::source::{HashGenerator, Layout};
 use crate::generator::lcg::LcgParams;
 use crate::generator::registry;
 use crate::generator::seed::Seed;
@@ -81,6 +90,22 @@ pub enum GeneratorSpec {
         sampler: String,
         /// The generator that drives it.
         inner: Box<GeneratorSpec>,
+    },
+    /// A hash evaluated on a counter or a raster ([`HashGenerator`]).
+    Hash {
+        /// The hash.
+        hash: Hash,
+        /// How its inputs are laid out.
+        layout: Layout,
+        /// The seed the spec gives (`seed=S`): the first counter value or frame.
+        seed: Option<u64>,
+    },
+    /// Many streams of one built-in ([`Family`]).
+    Family {
+        /// The family.
+        family: Family,
+        /// The seed the spec gives (`seed=S`).
+        seed: Option<u64>,
     },
 }
 
@@ -164,6 +189,24 @@ impl GeneratorSpec {
                     format,
                 });
             }
+            "hash" => {
+                let (hash, layout, seed) = renderer::parse_hash(rest.unwrap_or(""), &what)?;
+                if let Some(s) = seed
+                    && s > u32::MAX as u64
+                {
+                    return Err(Error::invalid(
+                        format!("{what}: seed"),
+                        format!("a hash's first input is a 32-bit word, got {s}"),
+                    ));
+                }
+                return Ok(GeneratorSpec::Hash { hash, layout, seed });
+            }
+            "family" => {
+                let (family, seed) = renderer::parse_family(rest.unwrap_or(""), &what, |s| {
+                    GeneratorSpec::parse(s).map(|g| g.built_in().cloned())
+                })?;
+                return Ok(GeneratorSpec::Family { family, seed });
+            }
             "pit" => {
                 let body = rest.unwrap_or("").trim();
                 let (sampler, inner) = body.split_once('@').unwrap_or((body, "mt19937"));
@@ -214,7 +257,9 @@ impl GeneratorSpec {
             GeneratorSpec::BuiltIn(b) => Some(b),
             GeneratorSpec::Stream { .. }
             | GeneratorSpec::Pit { .. }
-            | GeneratorSpec::View { .. } => None,
+            | GeneratorSpec::View { .. }
+            | GeneratorSpec::Hash { .. }
+            | GeneratorSpec::Family { .. } => None,
         }
     }
 
@@ -225,6 +270,7 @@ impl GeneratorSpec {
             GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => {
                 inner.spec_seed()
             }
+            GeneratorSpec::Hash { seed, .. } | GeneratorSpec::Family { seed, .. } => *seed,
             _ => self.built_in().and_then(BuiltInSpec::seed),
         }
     }
@@ -236,6 +282,7 @@ impl GeneratorSpec {
             GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => {
                 inner.is_seedable()
             }
+            GeneratorSpec::Hash { .. } | GeneratorSpec::Family { .. } => true,
             _ => self.built_in().is_some_and(|b| b.generator().seedable()),
         }
     }
@@ -280,6 +327,10 @@ impl GeneratorSpec {
             },
             GeneratorSpec::Pit { sampler, inner } => format!("pit:{sampler}@{}", inner.canonical()),
             GeneratorSpec::View { view, inner } => format!("{view}@{}", inner.canonical()),
+            GeneratorSpec::Hash { hash, layout, .. } => {
+                format!("hash:{}@{}", hash.name(), layout.canonical())
+            }
+            GeneratorSpec::Family { family, .. } => family.canonical(),
             GeneratorSpec::BuiltIn(b) => b.canonical(),
         }
     }
@@ -313,6 +364,11 @@ impl GeneratorSpec {
             GeneratorSpec::View { view, inner } => {
                 Ok(Box::new(ViewGenerator::new(*view, inner.build(seed)?)?))
             }
+            GeneratorSpec::Hash { hash, layout, .. } => {
+                let start = seed.within(32, &self.canonical())? as u32;
+                Ok(Box::new(HashGenerator::new(*hash, *layout, start)))
+            }
+            GeneratorSpec::Family { family, .. } => Ok(Box::new(family.build(seed)?)),
             GeneratorSpec::BuiltIn(b) => b.build(seed),
         }
     }
