@@ -35,9 +35,13 @@
 //! assert!(!wrong.is_ok());
 //! ```
 //!
-//! False alarms: the default bands fail a test when either tail of its p-value is below
-//! 1e-6, so a correct warp fails a run (two tests, two tails each) with probability below
-//! 4e-6; a seed is fixed, so a given test either always passes or always fails.
+//! Judgement: the same bands as `rngharness sampler` and `run` ([`Bands::default`]): a test
+//! is suspect when either tail of its p-value is below 1e-3 and fails below 1e-10, so a
+//! correct warp fails a run (two tests, two tails each) with probability below 4e-10; a
+//! claimed pdf whose integral over the domain is not 1 within 1e-10 (plus the quadrature's
+//! stated error) fails whatever the samples ([`crate::sampler::chi2::NORMALIZATION_TOLERANCE`]).
+//! A seed is fixed, so a given test either always passes or always fails. [`WarpTest::bands`]
+//! sets other thresholds.
 
 use crate::generator::seed::Seed;
 use crate::outcome::Verdict;
@@ -68,7 +72,8 @@ pub struct WarpTest<'a> {
 impl<'a> WarpTest<'a> {
     /// A warp on `domain`: `sample` maps [`WarpTest::dimension`] uniforms (default 2) to a
     /// point; `pdf` is the density it claims with respect to the domain's measure.
-    /// Defaults: 10^5 samples, MT19937 seeded with 5489, fail below 1e-6 on either tail.
+    /// Defaults: 10^5 samples, MT19937 seeded with 5489, the command line's bands (suspect
+    /// below 1e-3, fail below 1e-10 on either tail).
     pub fn new(
         domain: Domain,
         sample: impl Fn(&[f64]) -> Point + Send + Sync + 'a,
@@ -84,10 +89,7 @@ impl<'a> WarpTest<'a> {
             n: 100_000,
             generator: "mt19937".into(),
             seed: 5489,
-            bands: Bands {
-                suspect: 1e-3,
-                fail: 1e-6,
-            },
+            bands: Bands::default(),
         }
     }
 
@@ -134,7 +136,8 @@ impl<'a> WarpTest<'a> {
         self
     }
 
-    /// Verdict thresholds (default: suspect below 1e-3, fail below 1e-6, either tail).
+    /// Verdict thresholds (default [`Bands::default`], as on the command line: suspect below
+    /// 1e-3, fail below 1e-10, either tail).
     pub fn bands(mut self, bands: Bands) -> Self {
         self.bands = bands;
         self

@@ -101,6 +101,34 @@ fn smaller_tail(p: &PValue) -> f64 {
     p.p().min(p.one_minus_p())
 }
 
+/// Each warp's own seed, derived from 5489 and its name: correct inverse-transform warps
+/// driven by one seed map back to the same uniforms and give nearly the same p-values, so
+/// "every warp passes" on one seed would be one test, not ten.
+fn warp_seed(name: &str) -> u64 {
+    derive_seed(5489, name) & 0xffff_ffff
+}
+
+/// Independent seeds: on one shared seed every warp with φ = 2πu₂ has the very same φ
+/// marginal (the same p-value to the last bit), so "every warp passes" was one test of φ;
+/// with each warp's own seed no two φ p-values coincide.
+#[test]
+fn warps_draw_independent_uniforms() {
+    let phi_p = |n: &str, seed: u64| run(n, 1 << 12, seed).ks.unwrap().marginals[1].p_value.p();
+    assert_eq!(
+        phi_p("cosine-hemisphere", 5489),
+        phi_p("uniform-hemisphere", 5489)
+    );
+    let names = warps();
+    let seeds: std::collections::BTreeSet<u64> = names.iter().map(|n| warp_seed(n)).collect();
+    assert_eq!(seeds.len(), names.len());
+    let ps: Vec<f64> = names.iter().map(|n| phi_p(n, warp_seed(n))).collect();
+    for i in 0..ps.len() {
+        for j in 0..i {
+            assert!(ps[i] != ps[j], "{} and {}: {ps:?}", names[i], names[j]);
+        }
+    }
+}
+
 /// 2^17 points: above the exact-recursion range of `stats::ks` (n > 10^5 uses Pelz–Good,
 /// microseconds), so the default suite stays fast.
 const CHEAP_N: u64 = 1 << 17;
@@ -110,7 +138,7 @@ fn every_warp_passes_both_checks_cheap() {
     let names = warps();
     assert_eq!(names.len(), 10);
     for name in names {
-        let r = run(name, CHEAP_N, 5489);
+        let r = run(name, CHEAP_N, warp_seed(name));
         assert_passes(&r);
         assert_eq!(r.words, 2 * CHEAP_N);
     }
@@ -192,7 +220,7 @@ fn gross_controls_fail_cheap() {
 #[ignore = "acceptance at n = 10^6 (about 3 s in release): cargo test --release --test tests -- --ignored samplers::"]
 fn every_warp_passes_both_checks_at_a_million() {
     for name in warps() {
-        let r = run(name, 1_000_000, 5489);
+        let r = run(name, 1_000_000, warp_seed(name));
         eprint!("{}", r.summary());
         assert_passes(&r);
     }
@@ -311,6 +339,47 @@ mod prop {
             let p = s.sample(&[u1, u2]);
             prop_assert!(s.domain().manifold_distance(&p) < 1e-12);
             prop_assert!(s.pdf(&p) > 0.0 || p[2] == 0.0 && s.domain() == Domain::hemisphere());
+        }
+    }
+}
+
+/// Every built-in pdf passes the normalization rule (|∫pdf − 1| ≤ 1e-10 + 4 × the
+/// quadrature's error estimate) on small and large grids, with an error estimate below
+/// 3e-11; the same pdf scaled by 1 + 1e-8 fails it (so the rule sees 1e-8, far below what
+/// any chi-square sees).
+#[test]
+fn every_built_in_pdf_is_normalized_to_1e_10() {
+    for name in warps()
+        .into_iter()
+        .chain(["phong:exponent=500", "ggx:alpha=0.01", "ggx:alpha=5"])
+    {
+        let s = sampler::build(name).unwrap();
+        for (na, nb) in [(4, 4), (36, 36)] {
+            let pdf = |p: &[f64; 3]| s.pdf(p);
+            let grid = chi2::Grid::new(&pdf, s.domain(), na, nb).unwrap();
+            let mut h = chi2::Histogram::new(grid);
+            for k in 0..1000u64 {
+                h.add(&s.sample(&[
+                    (k as f64 + 0.5) / 1000.0,
+                    ((k * 7919) % 1000) as f64 / 1000.0,
+                ]));
+            }
+            let r = chi2::chi2_test(&h, &pdf).unwrap();
+            assert!(
+                !r.not_normalized && r.normalization_error < 3e-11,
+                "{name} {na}×{nb}: ∫pdf − 1 = {:e} ± {:e}",
+                r.normalization_integral - 1.0,
+                r.normalization_error
+            );
+            assert!((r.pdf_integral - r.normalization_integral).abs() < 1e-10);
+            let scaled = |p: &[f64; 3]| s.pdf(p) * (1.0 + 1e-8);
+            let r = chi2::chi2_test(&h, &scaled).unwrap();
+            assert!(r.not_normalized, "{name}: 1 + 1e-8 passed");
+            assert!(
+                r.notes.iter().any(|n| n.contains("1.0000000100")),
+                "{:?}",
+                r.notes
+            );
         }
     }
 }
@@ -514,7 +583,7 @@ fn bad_sample_files_are_errors_naming_line_and_column() {
     assert!(msg("").contains("too few samples"));
     // x,y columns on a directional pdf.
     let m = msg("x,y\n0.1,0.2\n");
-    assert!(m.contains("disk"), "{m}");
+    assert!(m.contains("plane z = 0"), "{m}");
     // theta,phi columns are accepted and converted.
     let tp: String = (0..150)
         .map(|i| format!("{} {}\n", 0.01 * i as f64, 0.04 * i as f64))
@@ -720,6 +789,180 @@ fn user_warps_from_closures() {
             .run()
             .is_err()
     );
+}
+
+/// Uniform points of each command-line domain (inverse transforms), and text for a file.
+fn domain_samples(domain: &str, n: usize, seed: u64) -> String {
+    let mut g = mt(seed);
+    let mut u = vec![0.0; 2 * n];
+    g.fill_uniforms(&mut u);
+    u.chunks(2)
+        .map(|c| {
+            let (u1, u2) = (c[0], c[1]);
+            match domain {
+                "sphere" => {
+                    let z = 1.0 - 2.0 * u1;
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    let ph = 2.0 * PI * u2;
+                    format!("{},{},{}\n", r * ph.cos(), r * ph.sin(), z)
+                }
+                "hemisphere" => {
+                    // cosine-weighted
+                    let (r, ph) = (u1.sqrt(), 2.0 * PI * u2);
+                    format!("{},{},{}\n", r * ph.cos(), r * ph.sin(), (1.0 - u1).sqrt())
+                }
+                "disk" => {
+                    let (r, ph) = (u1.sqrt(), 2.0 * PI * u2);
+                    format!("{},{}\n", r * ph.cos(), r * ph.sin())
+                }
+                "square" => format!("{u1},{u2}\n"),
+                "triangle" => {
+                    let s = u1.sqrt();
+                    format!("{},{}\n", s * (1.0 - u2), s * u2)
+                }
+                "interval" => format!("{}\n", u1.sqrt()),
+                _ => unreachable!(),
+            }
+        })
+        .collect()
+}
+
+/// `--pdf-expr` on every domain: the right pdf passes, the same pdf times 1.01 fails for
+/// normalization at n = 10^5 (exit 1, the integral in the message), a wrong shape fails the
+/// tests; bad expressions and options are errors naming the option (exit 2).
+#[test]
+fn pdf_expressions_on_every_domain() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let cases = [
+        ("hemisphere", "cos(theta)/pi", "1/(2*pi)"),
+        ("sphere", "1/(4*pi)", "(1+z)/(4*pi)"),
+        ("disk", "1/pi", "2*(1-r)*3/(2*pi)"),
+        ("square", "1", "x+y"),
+        ("triangle", "2", "6*x"),
+        ("interval", "2*x", "1"),
+    ];
+    for (i, (domain, good, wrong)) in cases.iter().enumerate() {
+        let f = dir.path().join(format!("{domain}.csv"));
+        std::fs::write(&f, domain_samples(domain, 100_000, 100 + i as u64)).unwrap();
+        let file = f.to_str().unwrap();
+        let go = |expr: &str| {
+            cli(&[
+                "--file",
+                file,
+                "--pdf-expr",
+                expr,
+                "--domain",
+                domain,
+                "--out",
+                out,
+                "--no-svg",
+            ])
+        };
+        let o = go(good);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{domain} {good}: {e}");
+        assert!(e.contains("KS") && e.contains("chi-square"), "{e}");
+        let o = go(&format!("1.01*({good})"));
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{domain} 1.01×: {e}");
+        assert!(e.contains("integrates to 1.010000000000"), "{e}");
+        let o = go(wrong);
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{domain} {wrong}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let f = dir.path().join("hemisphere.csv");
+    let file = f.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec!["--pdf-expr", "cos(thet)/pi"],
+            "unknown variable `thet`",
+        ),
+        (vec!["--pdf-expr", "cos(theta"], "--pdf-expr"),
+        (vec!["--pdf-expr", "z-0.5"], "≥ 0"),
+        (
+            vec!["--pdf-expr", "1/pi", "--domain", "cube"],
+            "unknown domain `cube`",
+        ),
+        (
+            vec!["--pdf-expr", "z/pi", "--resolution", "0"],
+            "--resolution",
+        ),
+        (
+            vec!["--pdf-expr", "z/pi", "--resolution", "3000x3000"],
+            "--resolution",
+        ),
+        (
+            vec!["--pdf-expr", "z/pi", "--fail-below", "0.2"],
+            "--fail-below",
+        ),
+        (vec!["--pdf-expr", "1", "--domain", "square"], "plane z = 0"),
+    ] {
+        let mut a = vec!["--file", file, "--out", out, "-q"];
+        a.extend(args.iter());
+        let o = cli(&a);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(says), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    let o = cli(&["--file", file, "--out", out, "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--pdf-expr"));
+}
+
+/// `--resolution` sets the chi-square grid; `--fail-below`/`--suspect-below` set the bands
+/// (the defaults are the same as `run` and `WarpTest`).
+#[test]
+fn resolution_and_bands_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("r.json");
+    let j = json.to_str().unwrap();
+    let base = [
+        "cosine-hemisphere",
+        "--n",
+        "1e5",
+        "--no-svg",
+        "-q",
+        "--json",
+        j,
+    ];
+    let read = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let mut a = base.to_vec();
+    a.extend(["--resolution", "40x20"]);
+    assert_eq!(cli(&a).status.code(), Some(0));
+    let v = read();
+    assert_eq!(v["run"]["chi2"]["cells"], serde_json::json!([40, 20]));
+    // Bands so wide that a correct warp fails: the thresholds are used.
+    let mut a = base.to_vec();
+    a.extend(["--fail-below", "0.45", "--suspect-below", "0.49"]);
+    assert_eq!(cli(&a).status.code(), Some(1));
+    assert_eq!(
+        Bands::default(),
+        Bands {
+            suspect: 1e-3,
+            fail: 1e-10
+        }
+    );
+    // WarpTest judges a non-normalized pdf as the command line does.
+    let warp = |u: &[f64]| {
+        let (r, phi) = (u[0].sqrt(), 2.0 * PI * u[1]);
+        [r * phi.cos(), r * phi.sin(), (1.0 - u[0]).sqrt()]
+    };
+    let r = WarpTest::new(Domain::hemisphere(), warp, |p: &[f64; 3]| {
+        1.01 * p[2].max(0.0) / PI
+    })
+    .samples(1000)
+    .run()
+    .unwrap();
+    assert!(!r.is_ok(), "{}", r.summary());
+    assert!(r.summary().contains("integrates to 1.010000000000"));
 }
 
 /// Pearson's chi-square of successive pairs of a uniform stream on a 16 × 16 grid (a

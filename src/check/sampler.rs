@@ -106,6 +106,7 @@ impl Check for SamplerCheck {
             ks,
             chi2: !ks,
             bands: input.bands,
+            resolution: None,
         };
         let run = run_sampler(self.sampler.as_ref(), input.generator, input.seed, &opts)?;
         if let Some(reason) = &run.not_run {

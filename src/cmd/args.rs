@@ -382,8 +382,10 @@ pub enum ColumnsArg {
     Xyz,
     /// θ, φ in radians.
     ThetaPhi,
-    /// x, y on the unit disk.
+    /// x, y on a planar domain (disk, square, triangle).
     Xy,
+    /// x on the interval.
+    X,
 }
 
 impl From<ColumnsArg> for rngharness::sampler::file::Columns {
@@ -394,6 +396,7 @@ impl From<ColumnsArg> for rngharness::sampler::file::Columns {
             ColumnsArg::Xyz => Columns::Xyz,
             ColumnsArg::ThetaPhi => Columns::ThetaPhi,
             ColumnsArg::Xy => Columns::Xy,
+            ColumnsArg::X => Columns::X,
         }
     }
 }
@@ -450,12 +453,32 @@ pub struct SamplerArgs {
     /// The generator's seed.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Samples written by another program (CSV or whitespace-separated text; see --columns).
-    #[arg(long, requires = "pdf", conflicts_with = "name")]
+    /// Samples written by another program (CSV or whitespace-separated text; see --columns),
+    /// tested against --pdf or --pdf-expr.
+    #[arg(long, conflicts_with = "name")]
     pub file: Option<PathBuf>,
     /// The built-in whose pdf and marginals the file's samples are tested against.
-    #[arg(long, requires = "file")]
+    #[arg(long, requires = "file", conflicts_with = "pdf_expr")]
     pub pdf: Option<String>,
+    /// The file's samples are tested against this pdf instead (with respect to the domain's
+    /// measure), e.g. 'cos(theta)/pi'; variables theta, phi, x, y, z on spheres, x, y, r, phi
+    /// on the disk, x, y on the square and triangle, x on the interval; pi. Its integral over
+    /// the domain must be 1 to within 1e-10 (plus its stated quadrature error), else FAIL.
+    #[arg(long, requires = "file", value_name = "EXPR")]
+    pub pdf_expr: Option<String>,
+    /// The domain of --pdf-expr: hemisphere, sphere, disk (unit), square ([0,1]²), triangle
+    /// ((0,0),(1,0),(0,1)), interval ([0,1]).
+    #[arg(long, requires = "pdf_expr", default_value = "hemisphere")]
+    pub domain: String,
+    /// The chi-square grid: N (N×N cells) or NAxNB; default about 2·n^0.4 cells in all.
+    #[arg(long, value_name = "N|NAxNB")]
+    pub resolution: Option<String>,
+    /// p below this (or above 1 − this) is suspect (the same default as `run` and WarpTest).
+    #[arg(long, default_value_t = 1e-3)]
+    pub suspect_below: f64,
+    /// p below this (or above 1 − this) fails (the same default as `run` and WarpTest).
+    #[arg(long, default_value_t = 1e-10)]
+    pub fail_below: f64,
     /// The file's columns: x,y,z; theta,phi (radians); x,y (disk); auto from a header or
     /// the field count.
     #[arg(long, value_enum, default_value_t = ColumnsArg::Auto)]

@@ -122,14 +122,42 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
         print!("{}", sampler::list_text());
         return Ok(0);
     }
-    let bands = Bands::default();
+    let bands = Bands::new(args.suspect_below, args.fail_below).map_err(|_| {
+        Error::invalid(
+            "--fail-below/--suspect-below",
+            format!(
+                "need 0 < --fail-below ≤ --suspect-below < 0.5, got --fail-below {} and \
+                 --suspect-below {}",
+                args.fail_below, args.suspect_below
+            ),
+        )
+    })?;
     let (ks, chi2) = (!args.chi2_only, !args.ks_only);
     let seed = args.seed.unwrap_or(rngharness::profile::DEFAULT_SEED);
-    let (run, sampler) = match (&args.file, &args.pdf, &args.name) {
-        (Some(f), Some(pdf), _) => {
-            let s = sampler::build(pdf)?;
+    let claimed: Option<Box<dyn sampler::Sampler>> = match (&args.pdf, &args.pdf_expr) {
+        (Some(pdf), _) => Some(sampler::build(pdf)?),
+        (None, Some(e)) => Some(Box::new(sampler::expr::ExprPdf::new(e, &args.domain)?)),
+        (None, None) => None,
+    };
+    let resolution = |s: &dyn sampler::Sampler| -> Result<Option<(usize, usize)>> {
+        args.resolution
+            .as_deref()
+            .map(|r| sampler::chi2::parse_resolution(r, &s.domain()))
+            .transpose()
+    };
+    let (run, sampler) = match (&args.file, claimed, &args.name) {
+        (Some(f), Some(s), _) => {
+            let res = resolution(s.as_ref())?;
             (
-                samples::test_points_file(f, s.as_ref(), args.columns.into(), &bands, ks, chi2)?,
+                samples::test_points_file_at(
+                    f,
+                    s.as_ref(),
+                    args.columns.into(),
+                    &bands,
+                    ks,
+                    chi2,
+                    res,
+                )?,
                 s,
             )
         }
@@ -144,14 +172,27 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
             }
             let spec = GeneratorSpec::parse(&args.generator)?;
             let mut g = spec.build(Seed::Exact(seed))?;
-            let opts = SamplerOptions { n, ks, chi2, bands };
+            let opts = SamplerOptions {
+                n,
+                ks,
+                chi2,
+                bands,
+                resolution: resolution(s.as_ref())?,
+            };
             let seed = spec.is_seedable().then_some(seed);
             (run_sampler(s.as_ref(), g.as_mut(), seed, &opts)?, s)
+        }
+        (Some(_), None, _) => {
+            return Err(Error::invalid(
+                "--file",
+                "give the claimed law: --pdf NAME (a built-in) or --pdf-expr EXPR --domain D",
+            ));
         }
         _ => {
             return Err(Error::invalid(
                 "sampler",
-                "name a built-in sampler (`rngharness sampler --list`), or give --file and --pdf",
+                "name a built-in sampler (`rngharness sampler --list`), or give --file and \
+                 --pdf (or --pdf-expr)",
             ));
         }
     };

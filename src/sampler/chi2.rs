@@ -18,7 +18,10 @@
 //! pdfs (polynomial or rational in the chart) the per-cell error measured against closed
 //! forms is below 1e-13 (`tests/samplers.rs::pdf_integrates_to_one`), i.e. an expected count
 //! wrong by < 1e-6 at n = 10^7 — far below its Poisson spread √E. The pdf's total integral is
-//! reported (it must be 1 within 1e-9; a note is added otherwise).
+//! reported, and integrated once more over the whole domain to 1e-12 with an error estimate
+//! ([`normalization`]); it must be 1 within [`NORMALIZATION_TOLERANCE`] (1e-10) plus 4 × that
+//! estimate, else the test FAILS whatever the samples (a pdf that integrates to 1.01 is not
+//! the density it claims).
 //!
 //! **Null distribution and p-value**: X² is approximately χ² with (pooled cells − 1) degrees
 //! of freedom; p = P(χ² ≥ X²) with 1 − p kept ([`crate::stats::chi2::pvalue`]; a fit too good
@@ -75,12 +78,64 @@ pub struct Grid {
     pub nb: usize,
 }
 
-/// The number of cells (n_a, n_b) for n samples: about 2·n^(2/5) in all, at most n/20, at
-/// least 2 × 2.
+/// The number of cells (n_a, n_b) for n samples: about 2·n^(2/5) in all (Mann and Wald's
+/// order: more cells as n grows, so a local defect of fixed size is resolved once n makes
+/// it significant), at most n/20 (an expected count of 20 a cell before pooling), at least
+/// 2 × 2; square, with sides up to [`MAX_SIDE`].
 pub fn cell_counts(n: u64) -> (usize, usize) {
-    let total = (2.0 * (n as f64).powf(0.4)).min(n as f64 / 20.0).max(4.0);
-    let side = (total.sqrt().round() as usize).clamp(2, 64);
+    let total = auto_cells(n);
+    let side = (total.sqrt().round() as usize).clamp(2, MAX_SIDE);
     (side, side)
+}
+
+/// Largest side of an automatic grid (reached at n ≈ 10^11).
+pub const MAX_SIDE: usize = 256;
+
+/// Most cells a grid may have (`--resolution` included).
+pub const MAX_CELLS: usize = 1 << 20;
+
+fn auto_cells(n: u64) -> f64 {
+    (2.0 * (n as f64).powf(0.4)).min(n as f64 / 20.0).max(4.0)
+}
+
+/// [`cell_counts`] for a domain: on the interval, whose chart has one axis, all cells go to
+/// it (n_b = 1).
+pub fn cell_counts_for(n: u64, domain: &Domain) -> (usize, usize) {
+    if domain.one_dimensional() {
+        (
+            (auto_cells(n).round() as usize).clamp(4, MAX_SIDE * MAX_SIDE),
+            1,
+        )
+    } else {
+        cell_counts(n)
+    }
+}
+
+/// Parse a `--resolution`: `N` (N × N cells; N × 1 on the interval) or `NAxNB`, each side
+/// ≥ 1 and at most [`MAX_CELLS`] cells in all, with at least 2 cells.
+pub fn parse_resolution(text: &str, domain: &Domain) -> Result<(usize, usize)> {
+    let bad = |why: &str| Error::invalid("--resolution", format!("`{text}`: {why}"));
+    let side = |t: &str| -> Result<usize> {
+        t.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|&v| v >= 1)
+            .ok_or_else(|| bad("each side must be a whole number ≥ 1"))
+    };
+    let (na, nb) = match text.split_once(['x', 'X', '×']) {
+        Some((a, b)) => (side(a)?, side(b)?),
+        None => {
+            let v = side(text)?;
+            (v, if domain.one_dimensional() { 1 } else { v })
+        }
+    };
+    if domain.one_dimensional() && nb != 1 {
+        return Err(bad("the interval has one chart axis: give N or Nx1"));
+    }
+    if na.saturating_mul(nb) > MAX_CELLS || na * nb < 2 {
+        return Err(bad(&format!("need 2 to {MAX_CELLS} cells in all")));
+    }
+    Ok((na, nb))
 }
 
 /// One Simpson panel: its ends, its midpoint values and its 3-point estimate.
@@ -94,7 +149,7 @@ struct Panel {
     whole: f64,
 }
 
-fn simpson_rec(f: &dyn Fn(f64) -> f64, p: Panel, eps: f64, depth: u32) -> f64 {
+fn simpson_rec(f: &dyn Fn(f64) -> f64, p: Panel, eps: f64, depth: u32) -> (f64, f64) {
     let Panel {
         a,
         b,
@@ -110,7 +165,9 @@ fn simpson_rec(f: &dyn Fn(f64) -> f64, p: Panel, eps: f64, depth: u32) -> f64 {
     let right = (b - m) / 6.0 * (fm + 4.0 * frm + fb);
     let delta = left + right - whole;
     if depth == 0 || delta.abs() <= 15.0 * eps {
-        return left + right + delta / 15.0;
+        // |delta|/15 estimates the error of the uncorrected halves; the Richardson-corrected
+        // value is better still, so the estimate is conservative for smooth integrands.
+        return (left + right + delta / 15.0, delta.abs() / 15.0);
     }
     let l = Panel {
         a,
@@ -128,14 +185,26 @@ fn simpson_rec(f: &dyn Fn(f64) -> f64, p: Panel, eps: f64, depth: u32) -> f64 {
         fb,
         whole: right,
     };
-    simpson_rec(f, l, eps / 2.0, depth - 1) + simpson_rec(f, r, eps / 2.0, depth - 1)
+    let (vl, el) = simpson_rec(f, l, eps / 2.0, depth - 1);
+    let (vr, er) = simpson_rec(f, r, eps / 2.0, depth - 1);
+    (vl + vr, el + er)
 }
 
 /// ∫_a^b f by adaptive Simpson with absolute tolerance `eps`, over 4 panels first.
 pub fn adaptive_simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64, eps: f64) -> f64 {
+    adaptive_simpson_err(f, a, b, eps).0
+}
+
+/// [`adaptive_simpson`] with its error estimate: the sum over the accepted panels of
+/// |S(left) + S(right) − S(whole)|/15, the classical estimate of the error of the uncorrected
+/// rule (the returned value is Richardson-corrected, so for integrands with four continuous
+/// derivatives the estimate bounds its error with margin; for a kink or a step it is only an
+/// estimate). Panels that hit the depth limit count with their whole estimate.
+pub fn adaptive_simpson_err(f: &dyn Fn(f64) -> f64, a: f64, b: f64, eps: f64) -> (f64, f64) {
     let panels = 4;
     let h = (b - a) / panels as f64;
     let mut total = 0.0;
+    let mut error = 0.0;
     for k in 0..panels {
         let x0 = a + k as f64 * h;
         let x1 = if k + 1 == panels { b } else { x0 + h };
@@ -151,9 +220,11 @@ pub fn adaptive_simpson(f: &dyn Fn(f64) -> f64, a: f64, b: f64, eps: f64) -> f64
             fb,
             whole,
         };
-        total += simpson_rec(f, p, eps / panels as f64, MAX_DEPTH);
+        let (v, e) = simpson_rec(f, p, eps / panels as f64, MAX_DEPTH);
+        total += v;
+        error += e;
     }
-    total
+    (total, error)
 }
 
 /// The probability J·∫∫ pdf of the chart rectangle [a0, a1] × [b0, b1], and whether the pdf
@@ -164,19 +235,35 @@ pub fn cell_probability(
     a: (f64, f64),
     b: (f64, f64),
 ) -> (f64, bool) {
-    rect_probability(pdf, domain, a, b, CELL_TOLERANCE)
+    let (p, zero, _) = rect_probability(pdf, domain, a, b, CELL_TOLERANCE);
+    (p, zero)
 }
 
-/// As [`cell_probability`] with absolute tolerance `tol`.
+/// The probability J·∫∫ pdf of the chart rectangle [a0, a1] × [b0, b1] to absolute
+/// tolerance `tol` (for tabulating CDFs; [`cell_probability`] uses [`CELL_TOLERANCE`]).
+pub fn rect_probability_tol(
+    pdf: &dyn Fn(&Point) -> f64,
+    domain: &Domain,
+    a: (f64, f64),
+    b: (f64, f64),
+    tol: f64,
+) -> f64 {
+    rect_probability(pdf, domain, a, b, tol).0
+}
+
+/// As [`cell_probability`] with absolute tolerance `tol`, and the integration's error
+/// estimate: J·(the outer rule's estimate + (a1 − a0)·the largest inner estimate), the
+/// inner integrals being the outer rule's integrand.
 fn rect_probability(
     pdf: &dyn Fn(&Point) -> f64,
     domain: &Domain,
     (a0, a1): (f64, f64),
     (b0, b1): (f64, f64),
     tol: f64,
-) -> (f64, bool) {
+) -> (f64, bool, f64) {
     let j = domain.chart_jacobian();
     let any = std::cell::Cell::new(false);
+    let inner_err = std::cell::Cell::new(0.0f64);
     let inner = |ca: f64| {
         let g = |cb: f64| {
             let v = pdf(&domain.unchart(ca, cb));
@@ -185,11 +272,14 @@ fn rect_probability(
             }
             if v.is_finite() { v } else { 0.0 }
         };
-        adaptive_simpson(&g, b0, b1, tol / (j * (a1 - a0)).max(1e-300) / 4.0)
+        let (v, e) = adaptive_simpson_err(&g, b0, b1, tol / (j * (a1 - a0)).max(1e-300) / 4.0);
+        inner_err.set(inner_err.get().max(e));
+        v
     };
     let eps = tol / j.max(1e-300) / 2.0;
-    let v = j * adaptive_simpson(&inner, a0, a1, eps);
-    (v.max(0.0), !any.get())
+    let (v, e) = adaptive_simpson_err(&inner, a0, a1, eps);
+    let err = j * (e + (a1 - a0) * inner_err.get());
+    ((j * v).max(0.0), !any.get(), err)
 }
 
 impl Grid {
@@ -253,21 +343,34 @@ impl Grid {
 
     /// The probability of every cell (row-major: a index major) and which cells have pdf 0.
     pub fn probabilities(&self, pdf: &dyn Fn(&Point) -> f64) -> (Vec<f64>, Vec<bool>) {
+        let (probs, zero, _) = self.probabilities_with_error(pdf);
+        (probs, zero)
+    }
+
+    /// [`Grid::probabilities`] and the sum of the cells' integration error estimates
+    /// ([`adaptive_simpson_err`]): an estimate of the error of ∫pdf summed over the cells.
+    pub fn probabilities_with_error(
+        &self,
+        pdf: &dyn Fn(&Point) -> f64,
+    ) -> (Vec<f64>, Vec<bool>, f64) {
         let mut probs = Vec::with_capacity(self.na() * self.nb);
         let mut zero = Vec::with_capacity(self.na() * self.nb);
+        let mut error = 0.0;
         for i in 0..self.na() {
             for k in 0..self.nb {
-                let (p, z) = cell_probability(
+                let (p, z, e) = rect_probability(
                     pdf,
                     &self.domain,
                     (self.a_edges[i], self.a_edges[i + 1]),
                     (k as f64 / self.nb as f64, (k + 1) as f64 / self.nb as f64),
+                    CELL_TOLERANCE,
                 );
                 probs.push(p);
                 zero.push(z || p == 0.0);
+                error += e;
             }
         }
-        (probs, zero)
+        (probs, zero, error)
     }
 
     /// The cell index of a point, or `None` outside the domain.
@@ -343,6 +446,16 @@ pub struct Chi2Result {
     pub p_value: PValue,
     /// J·∫∫ pdf over the whole chart (should be 1).
     pub pdf_integral: f64,
+    /// ∫pdf over the domain in one adaptive integration ([`normalization`], absolute
+    /// tolerance [`NORMALIZATION_QUADRATURE`]), independent of the grid: what the
+    /// normalization is judged on (`pdf_integral` when the cell probabilities were given).
+    pub normalization_integral: f64,
+    /// Its estimated error ([`adaptive_simpson_err`]; 0 when the cell probabilities were
+    /// given).
+    pub normalization_error: f64,
+    /// Whether |∫pdf − 1| exceeds [`NORMALIZATION_TOLERANCE`] + 4 × its estimated error: the
+    /// claimed pdf is not a density, and the test fails whatever the samples.
+    pub not_normalized: bool,
     /// Samples where the pdf is zero (outside the support or in a zero-pdf cell).
     pub zero_pdf_samples: u64,
     /// Smallest expected count of a pooled cell.
@@ -359,19 +472,60 @@ pub struct Chi2Result {
     pub expected: Vec<f64>,
 }
 
-/// Tolerance on the pdf's total integral before a note says it is not normalized: the
-/// integration is good to ~1e-12, so 1e-9 only flags real errors in the pdf.
-pub const NORMALIZATION_TOLERANCE: f64 = 1e-9;
+/// Tolerance on the pdf's total integral, beyond its estimated integration error, before the
+/// test fails for normalization: a pdf off by more than 1e-10 (plus 4 × the quadrature's own
+/// error estimate, below 1e-11 for the smooth built-in pdfs) is not the density it claims
+/// to be. A wrong constant is a bug in the pdf whatever n is, so this failure does not
+/// depend on the samples (a pdf off by 1% is invisible to the chi-square below n ≈ 10^5).
+pub const NORMALIZATION_TOLERANCE: f64 = 1e-10;
 
-/// The chi-square test of a filled histogram against the pdf.
+/// Absolute tolerance of the normalization integral ([`normalization`]).
+pub const NORMALIZATION_QUADRATURE: f64 = 1e-12;
+
+/// Strips of the chart's a axis the normalization integral is split into (so that a peaked
+/// lobe's mass is found by the first estimates).
+const NORMALIZATION_STRIPS: usize = 16;
+
+/// ∫pdf over the whole domain and its estimated error: nested adaptive Simpson on the chart,
+/// over [`NORMALIZATION_STRIPS`] strips in a, each to [`NORMALIZATION_QUADRATURE`] /
+/// strips, so the requested total accuracy is 1e-12; the returned estimate is the sum of the
+/// strips' ([`adaptive_simpson_err`]), below 3e-11 for every built-in pdf and ≈ 1e-14 for a
+/// smooth user pdf. Costs about as much as a few grid cells.
+pub fn normalization(pdf: &dyn Fn(&Point) -> f64, domain: &Domain) -> (f64, f64) {
+    let k = NORMALIZATION_STRIPS;
+    let tol = NORMALIZATION_QUADRATURE / k as f64;
+    (0..k)
+        .map(|i| {
+            let a = (i as f64 / k as f64, (i + 1) as f64 / k as f64);
+            let (v, _, e) = rect_probability(pdf, domain, a, (0.0, 1.0), tol);
+            (v, e)
+        })
+        .fold((0.0, 0.0), |(v, e), (dv, de)| (v + dv, e + de))
+}
+
+/// The chi-square test of a filled histogram against the pdf; the pdf's normalization is
+/// judged on [`normalization`].
 pub fn chi2_test(hist: &Histogram, pdf: &dyn Fn(&Point) -> f64) -> Result<Chi2Result> {
     let (probs, zero) = hist.grid.probabilities(pdf);
-    chi2_test_with(hist, &probs, &zero)
+    let norm = normalization(pdf, &hist.grid.domain);
+    chi2_test_checked(hist, &probs, &zero, Some(norm))
 }
 
 /// The chi-square test of a filled histogram against cell probabilities already integrated
-/// by [`Grid::probabilities`] (to test many samples on one grid without integrating again).
+/// by [`Grid::probabilities`] (to test many samples on one grid without integrating again);
+/// the probabilities are taken as exact for the normalization check.
 pub fn chi2_test_with(hist: &Histogram, probs: &[f64], zero: &[bool]) -> Result<Chi2Result> {
+    chi2_test_checked(hist, probs, zero, None)
+}
+
+/// [`chi2_test_with`], judging the normalization on `norm` = (∫pdf, its estimated error)
+/// when given (from [`normalization`]), else on the cells' sum taken as exact.
+pub fn chi2_test_checked(
+    hist: &Histogram,
+    probs: &[f64],
+    zero: &[bool],
+    norm: Option<(f64, f64)>,
+) -> Result<Chi2Result> {
     let n = hist.total();
     if n < MIN_SAMPLES {
         return Err(Error::invalid(
@@ -387,10 +541,13 @@ pub fn chi2_test_with(hist: &Histogram, probs: &[f64], zero: &[bool]) -> Result<
     }
     let integral: f64 = probs.iter().sum();
     let mut notes = Vec::new();
-    if (integral - 1.0).abs() > NORMALIZATION_TOLERANCE {
+    let (norm_integral, norm_error) = norm.unwrap_or((integral, 0.0));
+    let not_normalized = (norm_integral - 1.0).abs() > NORMALIZATION_TOLERANCE + 4.0 * norm_error;
+    if not_normalized {
         notes.push(format!(
-            "the pdf integrates to {integral:.12} over the domain, not 1: expected counts use \
-             it as given"
+            "FAIL: the pdf integrates to {norm_integral:.12} (estimated quadrature error \
+             {norm_error:.1e}) over the domain, not 1 within {NORMALIZATION_TOLERANCE:e} + \
+             4 × that error: it is not a normalized density (expected counts use it as given)"
         ));
     }
     let nf = n as f64;
@@ -414,6 +571,9 @@ pub fn chi2_test_with(hist: &Histogram, probs: &[f64], zero: &[bool]) -> Result<
         statistic,
         p_value,
         pdf_integral: integral,
+        normalization_integral: norm_integral,
+        normalization_error: norm_error,
+        not_normalized,
         zero_pdf_samples: zero_hits,
         min_expected: min_e,
         notes: notes.clone(),

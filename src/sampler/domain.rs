@@ -38,6 +38,12 @@ pub enum Domain {
         /// Third vertex.
         c: Point,
     },
+    /// The unit square [0, 1]² in the plane z = 0; measure: area. Chart (a, b) = (x, y),
+    /// J = 1.
+    Square,
+    /// The unit interval [0, 1] on the x axis; measure: length. Chart a = x; b is unused
+    /// (the pdf does not depend on it, so ∫ db = 1 and J = 1); grids on it have one b cell.
+    Interval,
 }
 
 /// Largest distance of a point from its domain's manifold (the unit sphere, the plane z = 0,
@@ -90,11 +96,30 @@ impl Domain {
         Domain::Sphere { z_min: -1.0 }
     }
 
+    /// The unit right triangle (0, 0), (1, 0), (0, 1) in the plane z = 0.
+    pub fn unit_triangle() -> Self {
+        Domain::Triangle {
+            a: [0.0, 0.0, 0.0],
+            b: [1.0, 0.0, 0.0],
+            c: [0.0, 1.0, 0.0],
+        }
+    }
+
+    /// Whether the domain lies in the plane z = 0 (so samples may be given as x, y).
+    pub fn planar(&self) -> bool {
+        match self {
+            Domain::Disk | Domain::Square => true,
+            Domain::Triangle { a, b, c } => a[2] == 0.0 && b[2] == 0.0 && c[2] == 0.0,
+            Domain::Sphere { .. } | Domain::Interval => false,
+        }
+    }
+
     /// The measure the pdf is taken with respect to.
     pub fn measure(&self) -> &'static str {
         match self {
             Domain::Sphere { .. } => "solid angle (sr)",
-            Domain::Disk | Domain::Triangle { .. } => "area",
+            Domain::Disk | Domain::Triangle { .. } | Domain::Square => "area",
+            Domain::Interval => "length",
         }
     }
 
@@ -106,6 +131,8 @@ impl Domain {
             Domain::Sphere { z_min } => format!("spherical cap z ≥ {z_min}"),
             Domain::Disk => "unit disk in the plane z = 0".into(),
             Domain::Triangle { a, b, c } => format!("triangle {a:?}, {b:?}, {c:?}"),
+            Domain::Square => "unit square [0, 1]² in the plane z = 0".into(),
+            Domain::Interval => "unit interval [0, 1]".into(),
         }
     }
 
@@ -118,7 +145,13 @@ impl Domain {
                 let n = cross(sub(b, a), sub(c, a));
                 0.5 * dot(n, n).sqrt()
             }
+            Domain::Square | Domain::Interval => 1.0,
         }
+    }
+
+    /// Whether the chart's b axis is unused (one b cell; the interval).
+    pub fn one_dimensional(&self) -> bool {
+        matches!(self, Domain::Interval)
     }
 
     /// The chart coordinates (a, b) of a point; `None` when the point is outside the domain
@@ -157,6 +190,21 @@ impl Domain {
                 };
                 Some((s * s, w))
             }
+            Domain::Square => {
+                let t = SUPPORT_TOLERANCE;
+                let inside = |v: f64| (-t..=1.0 + t).contains(&v);
+                if !(inside(p[0]) && inside(p[1])) {
+                    return None;
+                }
+                Some((p[0].clamp(0.0, 1.0), p[1].clamp(0.0, 1.0)))
+            }
+            Domain::Interval => {
+                let t = SUPPORT_TOLERANCE;
+                if !(-t..=1.0 + t).contains(&p[0]) {
+                    return None;
+                }
+                Some((p[0].clamp(0.0, 1.0), 0.0))
+            }
         }
     }
 
@@ -185,6 +233,8 @@ impl Domain {
                     alpha * a[2] + beta * b[2] + gamma * c[2],
                 ]
             }
+            Domain::Square => [ca, cb, 0.0],
+            Domain::Interval => [ca, 0.0, 0.0],
         }
     }
 
@@ -198,6 +248,8 @@ impl Domain {
                 let n = cross(sub(b, a), sub(c, a));
                 dot(sub(*p, a), n).abs() / dot(n, n).sqrt()
             }
+            Domain::Square => p[2].abs(),
+            Domain::Interval => p[1].hypot(p[2]),
         }
     }
 }

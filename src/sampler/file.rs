@@ -6,11 +6,13 @@
 //!
 //! * `x,y,z` — three numbers: a point (a unit vector for directional pdfs);
 //! * `theta,phi` — two numbers, radians: the direction (sin θ cos φ, sin θ sin φ, cos θ);
-//! * `x,y` — two numbers: a point of the unit disk (disk pdfs only).
+//! * `x,y` — two numbers: a point of a domain in the plane z = 0 (the disk, the square, a
+//!   triangle there);
+//! * `x` — one number: a point of the interval.
 //!
-//! An optional header line names them (`x,y,z`, `theta,phi` or `θ,φ`, `x,y`; any case).
+//! An optional header line names them (`x,y,z`, `theta,phi` or `θ,φ`, `x,y`, `x`; any case).
 //! Without a header, three fields mean `x,y,z`; two mean `theta,phi` for directional pdfs and
-//! `x,y` for the disk. [`Columns`] overrides the guess.
+//! `x,y` for planar ones; one means `x`. [`Columns`] overrides the guess.
 //!
 //! # Validation (each an error naming the line and column; never a pass)
 //! A field that is not a number, a non-finite value, a line with a different number of
@@ -34,8 +36,10 @@ pub enum Columns {
     Xyz,
     /// θ, φ in radians.
     ThetaPhi,
-    /// x, y on the unit disk.
+    /// x, y on a planar domain (the unit disk, the square, a triangle in z = 0).
     Xy,
+    /// x on the interval.
+    X,
 }
 
 fn header_columns(fields: &[&str]) -> Option<Columns> {
@@ -45,6 +49,7 @@ fn header_columns(fields: &[&str]) -> Option<Columns> {
         ["x", "y", "z"] => Some(Columns::Xyz),
         ["theta", "phi"] | ["θ", "φ"] => Some(Columns::ThetaPhi),
         ["x", "y"] => Some(Columns::Xy),
+        ["x"] => Some(Columns::X),
         _ => None,
     }
 }
@@ -97,12 +102,13 @@ pub fn parse_samples(
         }
         seen_data = true;
         let mut vals = [0.0f64; 3];
-        if fields.len() > 3 || fields.len() < 2 {
+        if fields.len() > 3 || fields.is_empty() {
             return Err(err(
                 lineno,
                 None,
                 format!(
-                    "{} fields; a sample is x,y,z (3 fields), theta,phi or x,y (2 fields)",
+                    "{} fields; a sample is x,y,z (3 fields), theta,phi or x,y (2 fields), \
+                     or x (1 field)",
                     fields.len()
                 ),
             ));
@@ -134,15 +140,26 @@ pub fn parse_samples(
         if cols == Columns::Auto {
             cols = match (fields.len(), domain) {
                 (3, _) => Columns::Xyz,
-                (2, Domain::Disk) => Columns::Xy,
                 (2, Domain::Sphere { .. }) => Columns::ThetaPhi,
-                (2, Domain::Triangle { .. }) => {
-                    return Err(err(lineno, None, "a triangle needs x,y,z samples".into()));
+                (2, d) if d.planar() => Columns::Xy,
+                (2, _) => {
+                    return Err(err(
+                        lineno,
+                        None,
+                        format!(
+                            "x,y samples need a domain in the plane z = 0, not the {}",
+                            domain.describe()
+                        ),
+                    ));
                 }
-                _ => unreachable!("2 or 3 fields"),
+                _ => Columns::X,
             };
         }
-        let need = if cols == Columns::Xyz { 3 } else { 2 };
+        let need = match cols {
+            Columns::Xyz => 3,
+            Columns::X => 1,
+            _ => 2,
+        };
         if fields.len() != need {
             return Err(err(
                 lineno,
@@ -153,6 +170,7 @@ pub fn parse_samples(
         let mut p = match cols {
             Columns::Xyz => vals,
             Columns::Xy => [vals[0], vals[1], 0.0],
+            Columns::X => [vals[0], 0.0, 0.0],
             Columns::ThetaPhi => {
                 let (st, ct) = vals[0].sin_cos();
                 let (sp, cp) = vals[1].sin_cos();
@@ -160,12 +178,22 @@ pub fn parse_samples(
             }
             Columns::Auto => unreachable!("resolved above"),
         };
-        if cols == Columns::Xy && !matches!(domain, Domain::Disk) {
+        if cols == Columns::Xy && !domain.planar() {
             return Err(err(
                 lineno,
                 None,
                 format!(
-                    "x,y samples need a disk pdf, not one on the {}",
+                    "x,y samples need a pdf on a domain in the plane z = 0, not one on the {}",
+                    domain.describe()
+                ),
+            ));
+        }
+        if cols == Columns::X && *domain != Domain::Interval {
+            return Err(err(
+                lineno,
+                None,
+                format!(
+                    "one-number samples need a pdf on the interval, not one on the {}",
                     domain.describe()
                 ),
             ));

@@ -24,6 +24,7 @@ pub mod chi2;
 pub mod controls;
 pub mod core;
 pub mod domain;
+pub mod expr;
 pub mod file;
 pub mod ks;
 pub mod pit;

@@ -337,5 +337,7 @@ pub fn chart_axes(domain: &super::domain::Domain) -> (&'static str, &'static str
         super::domain::Domain::Sphere { .. } => ("z cells, equal pdf mass (z increasing)", "φ/2π"),
         super::domain::Domain::Disk => ("r² cells, equal pdf mass (r increasing)", "φ/2π"),
         super::domain::Domain::Triangle { .. } => ("s² cells, equal pdf mass", "w = γ/(β + γ)"),
+        super::domain::Domain::Square => ("x cells, equal pdf mass", "y"),
+        super::domain::Domain::Interval => ("x cells, equal pdf mass", "(one cell)"),
     }
 }

@@ -24,6 +24,8 @@ pub struct SamplerOptions {
     pub chi2: bool,
     /// Verdict thresholds.
     pub bands: Bands,
+    /// The chi-square grid (n_a, n_b); `None`: from n ([`chi2::cell_counts_for`]).
+    pub resolution: Option<(usize, usize)>,
 }
 
 impl Default for SamplerOptions {
@@ -33,6 +35,7 @@ impl Default for SamplerOptions {
             ks: true,
             chi2: true,
             bands: Bands::default(),
+            resolution: None,
         }
     }
 }
@@ -48,6 +51,17 @@ pub struct Collector {
 impl Collector {
     /// A collector for about `n` points of `sampler` (n sizes the grid and the columns).
     pub fn new(sampler: &dyn Sampler, n: u64, ks: bool, chi2: bool) -> Result<Self> {
+        Self::with_resolution(sampler, n, ks, chi2, None)
+    }
+
+    /// [`Collector::new`] with the chi-square grid given (`None`: from n).
+    pub fn with_resolution(
+        sampler: &dyn Sampler,
+        n: u64,
+        ks: bool,
+        chi2: bool,
+        resolution: Option<(usize, usize)>,
+    ) -> Result<Self> {
         let marginals = if ks { sampler.marginals() } else { Vec::new() };
         if marginals.len() > 8 {
             return Err(Error::invalid(
@@ -58,7 +72,8 @@ impl Collector {
         let cap = usize::try_from(n).unwrap_or(usize::MAX).min(1 << 28);
         let cols = marginals.iter().map(|_| Vec::with_capacity(cap)).collect();
         let hist = if chi2 {
-            let (na, nb) = chi2::cell_counts(n);
+            let (na, nb) =
+                resolution.unwrap_or_else(|| chi2::cell_counts_for(n, &sampler.domain()));
             let pdf = |p: &Point| sampler.pdf(p);
             Some(Histogram::new(Grid::new(&pdf, sampler.domain(), na, nb)?))
         } else {
@@ -215,7 +230,7 @@ impl SamplerRun {
         let judge = |p: &PValue| Verdict::from_band(bands.classify(p));
         self.ks_verdict = ks.as_ref().map(|k| judge(&k.p_value));
         self.chi2_verdict = chi2.as_ref().map(|c| {
-            if c.zero_pdf_samples > 0 {
+            if c.zero_pdf_samples > 0 || c.not_normalized {
                 Verdict::Fail
             } else {
                 judge(&c.p_value)
@@ -354,7 +369,7 @@ pub fn run_sampler(
         return Err(Error::invalid("sampler: n", "must be at least 1"));
     }
     let mut run = SamplerRun::new(sampler, g.name(), seed);
-    let mut col = Collector::new(sampler, opts.n, opts.ks, opts.chi2)?;
+    let mut col = Collector::with_resolution(sampler, opts.n, opts.ks, opts.chi2, opts.resolution)?;
     let (drawn, words) = stream_points(sampler, g, opts.n, |pts| col.push(sampler, pts))?;
     run.words = words;
     run.n = col.len();

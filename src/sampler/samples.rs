@@ -24,9 +24,22 @@ pub fn test_points_file(
     ks: bool,
     chi2: bool,
 ) -> Result<SamplerRun> {
+    test_points_file_at(path, s, columns, bands, ks, chi2, None)
+}
+
+/// [`test_points_file`] with the chi-square grid given (`None`: from n).
+pub fn test_points_file_at(
+    path: &Path,
+    s: &dyn Sampler,
+    columns: Columns,
+    bands: &Bands,
+    ks: bool,
+    chi2: bool,
+    resolution: Option<(usize, usize)>,
+) -> Result<SamplerRun> {
     let start = std::time::Instant::now();
     let points = file::read_samples(path, &s.domain(), columns)?;
-    let mut col = Collector::new(s, points.len() as u64, ks, chi2)?;
+    let mut col = Collector::with_resolution(s, points.len() as u64, ks, chi2, resolution)?;
     col.push(s, &points);
     let mut run = SamplerRun::new(s, format!("file:{}", path.display()), None);
     run.n = points.len() as u64;

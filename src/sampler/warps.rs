@@ -274,7 +274,13 @@ fn disk_quantile(i: usize, q: f64) -> Option<f64> {
 }
 
 fn disk_pdf(p: &Point) -> f64 {
-    if r2(p) <= 1.0 { 1.0 / PI } else { 0.0 }
+    // The support's edge up to rounding (r = 1 gives x² + y² = 1 + 2e-16), as the chart
+    // snaps it: a pdf that drops to 0 there is a step at the edge for the quadrature.
+    if r2(p) <= 1.0 + super::domain::SUPPORT_TOLERANCE {
+        1.0 / PI
+    } else {
+        0.0
+    }
 }
 
 /// Uniform on the unit disk by the concentric map ([`concentric_disk`]). pdf 1/π (area);
