@@ -1,7 +1,8 @@
-//! Cost of testing a warp: sampling plus the KS check for 10^7 cosine-hemisphere directions
-//! (acceptance: under 2 s), broken into phases, with the ratio to plain generation of the
-//! 2·10^7 uniforms it consumes; plus the chi-square's extra cost and the PIT stream's cost
-//! per word.
+//! Cost of testing a warp: sampling plus the KS check and the chi-square for 10^7
+//! cosine-hemisphere directions (targets on the 2-core reference machine: KS + chi-square
+//! ≤ 0.3 s wall, chi-square alone ≤ 0.15 s), broken into phases, with the ratio to plain
+//! generation of the 2·10^7 uniforms it consumes, measured in the same run; plus the PIT
+//! stream's cost per word. Wall times depend on the machine's load: quote them with it.
 //!
 //! Run: `cargo bench --bench samplers`. Each figure is the best of 3 runs.
 
@@ -90,6 +91,7 @@ fn main() {
     };
     let t_ks = run_with(true, false);
     let t_both = run_with(true, true);
+    let t_chi2 = run_with(false, true);
     let t_pitgen = best(|| {
         let mut p = PitGenerator::new(sampler::build("cosine-hemisphere").unwrap(), mt());
         let mut buf = vec![0u64; 4096];
@@ -121,9 +123,14 @@ fn main() {
         t_ks / t_gen
     );
     println!(
-        "  sampling + KS + chi-square             {:>8.3} s  = {:.1}× plain generation",
+        "  sampling + KS + chi-square             {:>8.3} s  = {:.1}× plain generation  [target ≤ 0.3 s]",
         t_both,
         t_both / t_gen
+    );
+    println!(
+        "  sampling + chi-square only             {:>8.3} s  = {:.1}× plain generation  [target ≤ 0.15 s]",
+        t_chi2,
+        t_chi2 / t_gen
     );
     println!(
         "  PIT stream: {:.2} ns per word ({:.1}× plain generation per uniform)",

@@ -47,7 +47,7 @@ use crate::generator::seed::Seed;
 use crate::outcome::Verdict;
 use crate::sampler::core::{Kind, MarginalInfo, Sampler};
 use crate::sampler::domain::{Domain, Point};
-use crate::sampler::run::{Collector, SamplerRun, stream_points};
+use crate::sampler::run::{Collector, SamplerRun, collect_points};
 use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
 use crate::{Error, Result};
@@ -168,7 +168,7 @@ impl<'a> WarpTest<'a> {
         let start = std::time::Instant::now();
         let mut g = GeneratorSpec::parse(&self.generator)?.build(Seed::Exact(self.seed))?;
         let mut col = Collector::new(self, self.n, !self.marginals.is_empty(), true)?;
-        let (_, words) = stream_points(self, g.as_mut(), self.n, |pts| col.push(self, pts))?;
+        let (_, words) = collect_points(self, g.as_mut(), self.n, &mut col)?;
         let mut run = SamplerRun::new(self, g.name(), Some(self.seed));
         run.n = col.len();
         run.words = words;

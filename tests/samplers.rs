@@ -458,6 +458,75 @@ fn pit_sort_matches_a_comparison_sort() {
     );
 }
 
+/// The grid's table-started cell search gives the binary search's cell for every value:
+/// random ones, every edge exactly and one ulp either side, 0 and 1.
+#[test]
+fn grid_cells_match_a_binary_search() {
+    let s = sampler::build("ggx:alpha=0.1").unwrap();
+    let pdf = |p: &[f64; 3]| s.pdf(p);
+    let grid = chi2::Grid::new(&pdf, s.domain(), 37, 5).unwrap();
+    let e = &grid.a_edges;
+    let want = |a: f64| e.partition_point(|&x| x <= a).clamp(1, grid.na()) - 1;
+    let mut vals: Vec<f64> = vec![0.0, 1.0, 0.5];
+    for &x in e.iter() {
+        vals.extend([
+            x,
+            f64::from_bits(x.to_bits() + 1),
+            f64::from_bits(x.to_bits().max(1) - 1),
+        ]);
+    }
+    let mut g = mt(5);
+    let mut u = vec![0.0; 10_000];
+    g.fill_uniforms(&mut u);
+    vals.extend(u);
+    for a in vals.into_iter().filter(|a| (0.0..=1.0).contains(a)) {
+        for b in [0.0, 0.3, 0.999] {
+            assert_eq!(
+                grid.cell_of_chart((a, b)),
+                want(a) * 5 + (b * 5.0) as usize,
+                "a = {a:e}"
+            );
+        }
+    }
+}
+
+/// KS without sorting (two passes over bucket counts) gives the sorted computation's D_n,
+/// D_n^±, plot points and worst point bit for bit: uniform samples, skewed ones (the max
+/// deviation in one place), piles in one bucket, ties, exact 0 and 1, tiny n.
+#[test]
+fn ks_without_sorting_matches_the_sorted_computation() {
+    let mut g = mt(7);
+    let mut cases: Vec<Vec<f64>> = Vec::new();
+    for n in [1usize, 2, 3, 17, 1000, 100_000] {
+        let mut v = vec![0.0; n];
+        g.fill_uniforms(&mut v);
+        cases.push(v.clone());
+        cases.push(v.iter().map(|x| x * x).collect());
+        cases.push(v.iter().map(|x| x.powf(0.3)).collect());
+    }
+    let mut v = vec![0.0; 20_000];
+    g.fill_uniforms(&mut v);
+    v.extend([0.0, -0.0, 1.0, 1.0, 0.5, 0.5]);
+    v.extend((0..5000).map(|i| 0.25 + i as f64 * 1e-12));
+    cases.push(v);
+    cases.push(vec![0.5; 300]);
+    cases.push((0..4096).map(|i| i as f64 / 4096.0).collect());
+    for (k, v) in cases.iter().enumerate() {
+        let a = ks::ks_unsorted(v, "u", "F").unwrap();
+        let b = ks::ks_one(&mut v.clone(), "u", "F").unwrap();
+        let bits = |x: f64| x.to_bits();
+        assert_eq!(
+            (bits(a.d), bits(a.d_plus), bits(a.d_minus)),
+            (bits(b.d), bits(b.d_plus), bits(b.d_minus)),
+            "case {k}"
+        );
+        assert_eq!(a.plot.points, b.plot.points, "case {k}");
+        assert_eq!(a.plot.worst, b.plot.worst, "case {k}");
+    }
+    assert!(ks::ks_unsorted(&[0.5, f64::NAN], "u", "F").is_err());
+    assert!(ks::ks_unsorted(&[0.5, 1.5], "u", "F").is_err());
+}
+
 /// Cosine-weighted directions from Python's own generator (Mersenne Twister, seeded 2024,
 /// its own float conversion), written as x,y,z lines by `python3 -c`.
 fn python_cosine_file(dir: &std::path::Path, n: usize) -> Option<std::path::PathBuf> {

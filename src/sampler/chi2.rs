@@ -76,7 +76,15 @@ pub struct Grid {
     pub a_edges: Vec<f64>,
     /// Number of cells on the b axis (uniform edges).
     pub nb: usize,
+    /// `lookup[j]` = the number of a edges ≤ j/[`LOOKUP`]: where the search for the a cell
+    /// of a value in [j/L, (j+1)/L) starts (a binary search over the edges, its loads each
+    /// depending on the last, was a third of the chi-square's time at 36 edges).
+    #[serde(skip)]
+    lookup: Vec<u32>,
 }
+
+/// Entries of a grid's a-cell lookup table.
+const LOOKUP: usize = 4096;
 
 /// The number of cells (n_a, n_b) for n samples: about 2·n^(2/5) in all (Mann and Wald's
 /// order: more cells as n grows, so a local defect of fixed size is resolved once n makes
@@ -329,10 +337,14 @@ impl Grid {
             a_edges.push(if e > last { e } else { last + 1e-9 });
         }
         a_edges.push(1.0);
+        let lookup = (0..LOOKUP)
+            .map(|j| a_edges.partition_point(|&e| e <= j as f64 / LOOKUP as f64) as u32)
+            .collect();
         Ok(Grid {
             domain,
             a_edges,
             nb,
+            lookup,
         })
     }
 
@@ -376,11 +388,23 @@ impl Grid {
     /// The cell index of a point, or `None` outside the domain.
     #[inline]
     pub fn cell(&self, p: &Point) -> Option<usize> {
-        let (a, b) = self.domain.chart(p)?;
+        Some(self.cell_of_chart(self.domain.chart(p)?))
+    }
+
+    /// The cell index of chart coordinates (a, b) in [0, 1]².
+    #[inline]
+    pub fn cell_of_chart(&self, (a, b): (f64, f64)) -> usize {
         let na = self.na();
-        let i = (self.a_edges.partition_point(|&e| e <= a)).clamp(1, na) - 1;
+        // The number of edges ≤ a (as `partition_point(|e| e <= a)`), from the table's
+        // start and a short scan (the edges are sorted).
+        let j = ((a * LOOKUP as f64) as usize).min(LOOKUP - 1);
+        let mut c = self.lookup[j] as usize;
+        while c < self.a_edges.len() && self.a_edges[c] <= a {
+            c += 1;
+        }
+        let i = c.clamp(1, na) - 1;
         let k = ((b * self.nb as f64) as usize).min(self.nb - 1);
-        Some(i * self.nb + k)
+        i * self.nb + k
     }
 }
 

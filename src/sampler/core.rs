@@ -69,6 +69,14 @@ pub trait Sampler: Send + Sync {
     /// written to `out` (length = number of marginals).
     fn pit(&self, p: &Point, out: &mut [f64]);
 
+    /// [`Sampler::pit`] given the point's azimuth fraction φ/2π = `az`, already computed
+    /// (by the chi-square's chart, on spheres and the disk): a warp whose second marginal is
+    /// that very azimuth overrides this to skip its own atan2 (same values bit for bit);
+    /// the default ignores `az`.
+    fn pit_given_azimuth(&self, p: &Point, _az: f64, out: &mut [f64]) {
+        self.pit(p, out)
+    }
+
     /// The quantile of marginal `i` (its variable's value where F_i = q), for plots; `None`
     /// when unknown (plots are then drawn against F_i itself).
     fn marginal_quantile(&self, _i: usize, _q: f64) -> Option<f64> {

@@ -88,14 +88,14 @@ pub struct KsResult {
     pub p_value: PValue,
 }
 
-/// Run KS on each column of PIT values (each column is sorted in place; the columns are
-/// sorted in parallel, one per worker).
+/// Run KS on each column of PIT values (the columns in parallel, one per worker; each by
+/// [`ks_unsorted`], which leaves the column as it is).
 pub fn ks_columns(cols: &mut [Vec<f64>], infos: &[MarginalInfo]) -> Result<KsResult> {
     use rayon::prelude::*;
     let marginals = cols
-        .par_iter_mut()
+        .par_iter()
         .zip(infos.par_iter())
-        .map(|(col, info)| ks_one(col, &info.name, &info.cdf))
+        .map(|(col, info)| ks_unsorted(col, &info.name, &info.cdf))
         .collect::<Result<Vec<_>>>()?;
     Ok(KsResult {
         p_value: combine_marginals(&marginals.iter().map(|m| m.p_value).collect::<Vec<_>>()),
@@ -197,6 +197,144 @@ pub fn ks_one(col: &mut [f64], name: &str, cdf: &str) -> Result<MarginalKs> {
         sqrt_n_d: (st.n as f64).sqrt() * st.d,
         p_value: p,
         plot: plot_data(col),
+    })
+}
+
+/// Slack of the bucket bounds in [`ks_unsorted`]: bounds within this of the best lower bound
+/// keep their bucket (a few ulps of rounding in the bounds can never drop the maximizer).
+const BOUND_SLACK: f64 = 1e-12;
+
+/// KS of one column of PIT values without sorting it, with the same D_n, D_n^±, plot points
+/// and worst point as [`ks_one`] bit for bit (the same expressions evaluated at the same
+/// order statistics).
+///
+/// Method: one counting pass into [`SORT_BUCKETS`] buckets of [0, 1] by leading bits gives
+/// every value's rank up to its bucket. A bucket b holding k values after c smaller ones
+/// bounds its terms (r+1)/n − u_(r) by (c+k)/n − lo_b from above and by (c+k)/n − hi_b from
+/// below (its top value), and u_(r) − r/n by hi_b − c/n and lo_b − c/n; only the buckets
+/// whose upper bound reaches the best lower bound can hold the maximum, and only they (with
+/// the buckets of the plot's 401 ranks) are gathered in a second pass and sorted. At
+/// n = 10^7 that is a few hundred buckets of ~150 values: two streaming passes instead of a
+/// sort, O(n) always, plus O(m log m) for the m gathered values (all n for a column piled
+/// into one bucket, a badly wrong warp: then it is a sort, never worse).
+pub fn ks_unsorted(col: &[f64], name: &str, cdf: &str) -> Result<MarginalKs> {
+    let n = col.len();
+    if n == 0 {
+        return Err(crate::Error::invalid("ks statistic: sample", "is empty"));
+    }
+    if let Some((i, v)) = col
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(0.0..=1.0).contains(*v))
+    {
+        return Err(crate::Error::invalid(
+            "ks statistic: sample",
+            format!("value {v} at index {i} is outside [0, 1]"),
+        ));
+    }
+    let nb = SORT_BUCKETS;
+    let bucket = |v: f64| ((v * nb as f64) as usize).min(nb - 1);
+    let mut count = vec![0u32; nb];
+    for &v in col {
+        count[bucket(v)] += 1;
+    }
+    let nf = n as f64;
+    let mut start = vec![0usize; nb + 1];
+    for b in 0..nb {
+        start[b + 1] = start[b] + count[b] as usize;
+    }
+    let (mut lp, mut lm) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let w = 1.0 / nb as f64;
+    for b in 0..nb {
+        if count[b] == 0 {
+            continue;
+        }
+        let (lo, hi) = (b as f64 * w, ((b + 1) as f64 * w).min(1.0));
+        lp = lp.max(start[b + 1] as f64 / nf - hi);
+        lm = lm.max(lo - start[b] as f64 / nf);
+    }
+    let mut want = vec![false; nb];
+    for b in 0..nb {
+        if count[b] == 0 {
+            continue;
+        }
+        let (lo, hi) = (b as f64 * w, ((b + 1) as f64 * w).min(1.0));
+        let up = start[b + 1] as f64 / nf - lo;
+        let um = hi - start[b] as f64 / nf;
+        if up >= lp - BOUND_SLACK || um >= lm - BOUND_SLACK {
+            want[b] = true;
+        }
+    }
+    let plot_ranks: Vec<usize> = (0..=PLOT_POINTS)
+        .map(|k| (k * (n - 1)) / PLOT_POINTS)
+        .collect();
+    for &r in &plot_ranks {
+        want[start.partition_point(|&s| s <= r) - 1] = true;
+    }
+    // Gather the wanted buckets' values, in bucket order, and sort each bucket.
+    let mut gstart = vec![0usize; nb + 1];
+    for b in 0..nb {
+        gstart[b + 1] = gstart[b] + if want[b] { count[b] as usize } else { 0 };
+    }
+    let mut next = gstart.clone();
+    let mut got = vec![0u64; gstart[nb]];
+    for &v in col {
+        let b = bucket(v);
+        if want[b] {
+            got[next[b]] = (v + 0.0).to_bits();
+            next[b] += 1;
+        }
+    }
+    for b in 0..nb {
+        if want[b] {
+            got[gstart[b]..gstart[b + 1]].sort_unstable();
+        }
+    }
+    // The statistics over the gathered order statistics, with their true ranks.
+    let (mut dp, mut dm) = (0.0f64, 0.0f64);
+    let mut worst = (0.0f64, 0usize, 0.0f64);
+    for b in (0..nb).filter(|&b| want[b]) {
+        for (j, &k) in got[gstart[b]..gstart[b + 1]].iter().enumerate() {
+            let x = f64::from_bits(k);
+            let i = start[b] + j;
+            dp = dp.max((i + 1) as f64 / nf - x);
+            dm = dm.max(x - i as f64 / nf);
+            let dev = ((i + 1) as f64 / nf - x).max(x - i as f64 / nf);
+            if dev > worst.0 {
+                worst = (dev, i, x);
+            }
+        }
+    }
+    let value_at = |r: usize| -> f64 {
+        let b = start.partition_point(|&s| s <= r) - 1;
+        f64::from_bits(got[gstart[b] + (r - start[b])])
+    };
+    let mut points = Vec::with_capacity(PLOT_POINTS + 2);
+    points.push((0.0, 0.0));
+    for &i in &plot_ranks {
+        points.push((value_at(i), (i + 1) as f64 / nf));
+    }
+    // As plot_data: the worst index defaults to 0 when no deviation is positive.
+    let (i, x) = if worst.0 > 0.0 {
+        (worst.1, worst.2)
+    } else {
+        (0, value_at(0))
+    };
+    let d = dp.max(dm);
+    let p = ks::pvalue(n as u64, d)?;
+    Ok(MarginalKs {
+        name: name.to_string(),
+        cdf: cdf.to_string(),
+        n: n as u64,
+        d,
+        d_plus: dp,
+        d_minus: dm,
+        sqrt_n_d: nf.sqrt() * d,
+        p_value: p,
+        plot: EcdfPlot {
+            points,
+            worst: (x, i as f64 / nf, (i + 1) as f64 / nf),
+        },
     })
 }
 

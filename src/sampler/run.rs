@@ -12,6 +12,7 @@ use crate::outcome::Verdict;
 use crate::stats::{Bands, PValue};
 use crate::{Error, Result};
 use serde::Serialize;
+use std::borrow::Cow;
 
 /// What to run.
 #[derive(Debug, Clone, Copy)]
@@ -36,6 +37,30 @@ impl Default for SamplerOptions {
             chi2: true,
             bands: Bands::default(),
             resolution: None,
+        }
+    }
+}
+
+/// Points a task of [`Collector`]'s parallel pass handles: large enough that the per-task
+/// histogram (u32 counts) and its merge cost little, small enough that the scratch stays in
+/// cache.
+pub const PART_POINTS: usize = 1 << 15;
+
+/// What one task of the parallel pass collected.
+struct Part {
+    cols: Vec<Vec<f64>>,
+    counts: Vec<u32>,
+    outside: u64,
+    first_outside: Option<Point>,
+}
+
+impl Part {
+    fn new(m: usize, n: usize, cells: usize) -> Part {
+        Part {
+            cols: (0..m).map(|_| Vec::with_capacity(n)).collect(),
+            counts: vec![0; cells],
+            outside: 0,
+            first_outside: None,
         }
     }
 }
@@ -87,14 +112,94 @@ impl Collector {
         })
     }
 
-    /// Add a batch of points.
+    /// Add a batch of points (PIT values and cells in parallel, [`PART_POINTS`] a task).
     pub fn push(&mut self, sampler: &dyn Sampler, pts: &[Point]) {
-        if self.ks {
-            sampler.pit_batch(pts, &mut self.cols);
-        }
-        if let Some(h) = &mut self.hist {
-            for p in pts {
-                h.add(p);
+        self.absorb(sampler, pts.len(), |range, _buf| Cow::Borrowed(&pts[range]));
+    }
+
+    /// Warp a batch of uniforms (consecutive groups of [`Sampler::dimension`]; a trailing
+    /// partial group is ignored) and add the points: warping, PIT values and cells in one
+    /// parallel pass over the batch, each task warping [`PART_POINTS`] points into a buffer
+    /// of its own (no allocation per point).
+    pub fn push_uniforms(&mut self, sampler: &dyn Sampler, u: &[f64]) {
+        let d = sampler.dimension().max(1);
+        let count = u.len() / d;
+        self.absorb(sampler, count, |range, buf| {
+            let src = &u[range.start * d..range.end * d];
+            buf.clear();
+            buf.resize(range.len(), [0.0; 3]);
+            sampler.sample_batch(src, buf);
+            Cow::Owned(std::mem::take(buf))
+        });
+    }
+
+    /// The parallel pass: `count` points, produced task by task by `points` (a range of
+    /// point indices and a scratch buffer), each task writing its PIT values and counts into
+    /// a part of its own; the parts are appended in order (so the columns are in point
+    /// order, as sequential collection would leave them).
+    fn absorb<'p, F>(&mut self, sampler: &dyn Sampler, count: usize, points: F)
+    where
+        F: Fn(std::ops::Range<usize>, &mut Vec<Point>) -> Cow<'p, [Point]> + Sync,
+    {
+        use rayon::prelude::*;
+        let m = if self.ks { self.cols.len() } else { 0 };
+        let grid = self.hist.as_ref().map(|h| &h.grid);
+        let cells = self.hist.as_ref().map_or(0, |h| h.counts.len());
+        let tasks = count.div_ceil(PART_POINTS);
+        let azimuthal = matches!(
+            grid.map(|g| g.domain),
+            Some(super::Domain::Sphere { .. } | super::Domain::Disk)
+        );
+        let parts: Vec<Part> = (0..tasks)
+            .into_par_iter()
+            .map_init(Vec::new, |buf, t| {
+                let range = t * PART_POINTS..((t + 1) * PART_POINTS).min(count);
+                let pts = points(range, buf);
+                let mut part = Part::new(m, pts.len(), if grid.is_some() { cells } else { 0 });
+                let mut v = [0.0f64; 8];
+                for p in pts.iter() {
+                    // The chart first: on spheres and the disk its b is the azimuth, which
+                    // the PIT of a warp with an azimuthal marginal then reuses.
+                    let chart = grid.map(|g| g.domain.chart(p));
+                    if m > 0 {
+                        match chart {
+                            Some(Some((_, az))) if azimuthal => {
+                                sampler.pit_given_azimuth(p, az, &mut v[..m])
+                            }
+                            _ => sampler.pit(p, &mut v[..m]),
+                        }
+                        for (c, &x) in part.cols.iter_mut().zip(&v[..m]) {
+                            c.push(x);
+                        }
+                    }
+                    if let (Some(g), Some(ab)) = (grid, chart) {
+                        match ab.map(|ab| g.cell_of_chart(ab)) {
+                            Some(c) => part.counts[c] += 1,
+                            None => {
+                                part.outside += 1;
+                                part.first_outside.get_or_insert(*p);
+                            }
+                        }
+                    }
+                }
+                if let Cow::Owned(v) = pts {
+                    *buf = v;
+                }
+                part
+            })
+            .collect();
+        for part in parts {
+            for (c, pc) in self.cols.iter_mut().zip(&part.cols) {
+                c.extend_from_slice(pc);
+            }
+            if let Some(h) = &mut self.hist {
+                for (a, b) in h.counts.iter_mut().zip(&part.counts) {
+                    *a += u64::from(*b);
+                }
+                h.outside += part.outside;
+                if h.first_outside.is_none() {
+                    h.first_outside = part.first_outside;
+                }
             }
         }
     }
@@ -167,6 +272,40 @@ pub fn stream_points(
         f(&pts[..whole]);
         carry.extend_from_slice(&rest[whole * d..]);
     })?;
+    Ok((drawn, consumed))
+}
+
+/// Uniforms buffered before a parallel pass of [`collect_points`] (per uniform of a point).
+pub const CHUNK_POINTS: usize = 1 << 18;
+
+/// Draw `n` points of `sampler` from `g` into `col`: the uniforms are drawn in order
+/// ([`CHUNK_POINTS`] points at a time, the generator being sequential), and each chunk is
+/// warped, transformed and binned in parallel ([`Collector::push_uniforms`]). The points and
+/// their order are those of [`stream_points`]; returns how the stream ended and the words
+/// consumed.
+pub fn collect_points(
+    sampler: &dyn Sampler,
+    g: &mut dyn Generator,
+    n: u64,
+    col: &mut Collector,
+) -> Result<(Drawn, u64)> {
+    let d = sampler.dimension().max(1);
+    let words = n
+        .checked_mul(d as u64)
+        .ok_or_else(|| Error::invalid("sampler: n", "n × dimension overflows"))?;
+    let chunk = CHUNK_POINTS * d;
+    let mut buf: Vec<f64> = Vec::with_capacity(chunk.min(words as usize) + crate::generator::BATCH);
+    let mut consumed = 0u64;
+    let drawn = stream_uniforms(g, words, |batch| {
+        consumed += batch.len() as u64;
+        buf.extend_from_slice(batch);
+        if buf.len() >= chunk {
+            let whole = buf.len() / d * d;
+            col.push_uniforms(sampler, &buf[..whole]);
+            buf.drain(..whole);
+        }
+    })?;
+    col.push_uniforms(sampler, &buf);
     Ok((drawn, consumed))
 }
 
@@ -370,7 +509,7 @@ pub fn run_sampler(
     }
     let mut run = SamplerRun::new(sampler, g.name(), seed);
     let mut col = Collector::with_resolution(sampler, opts.n, opts.ks, opts.chi2, opts.resolution)?;
-    let (drawn, words) = stream_points(sampler, g, opts.n, |pts| col.push(sampler, pts))?;
+    let (drawn, words) = collect_points(sampler, g, opts.n, &mut col)?;
     run.words = words;
     run.n = col.len();
     if let Some(o) = drawn.not_run_outcome() {

@@ -29,7 +29,11 @@ macro_rules! claims_law {
         }
         #[inline]
         fn pit(&self, p: &Point, out: &mut [f64]) {
-            $pit(p, out)
+            $pit(p, out, $crate::sampler::domain::azimuth_fraction(p))
+        }
+        #[inline]
+        fn pit_given_azimuth(&self, p: &Point, az: f64, out: &mut [f64]) {
+            $pit(p, out, az)
         }
         fn marginal_quantile(&self, i: usize, q: f64) -> Option<f64> {
             $quantile(i, q)
@@ -39,14 +43,14 @@ macro_rules! claims_law {
         claims_law!(@methods Domain::hemisphere(),
             $crate::sampler::warps::cosine_pdf,
             $crate::sampler::warps::cosine_marginals,
-            $crate::sampler::warps::cosine_pit,
+            $crate::sampler::warps::cosine_pit_at,
             $crate::sampler::warps::cosine_quantile);
     };
     (disk) => {
         claims_law!(@methods Domain::Disk,
             $crate::sampler::warps::disk_pdf,
             $crate::sampler::warps::disk_marginals,
-            $crate::sampler::warps::disk_pit,
+            $crate::sampler::warps::disk_pit_at,
             $crate::sampler::warps::disk_quantile);
     };
 }
@@ -124,9 +128,15 @@ pub fn cosine_marginals() -> Vec<MarginalInfo> {
 /// The cosine lobe's PIT: (cos²θ, φ/2π), with cos²θ = 1 − (x² + y²) clamped to [0, 1].
 #[inline]
 pub fn cosine_pit(p: &Point, out: &mut [f64]) {
+    cosine_pit_at(p, out, azimuth_fraction(p))
+}
+
+/// [`cosine_pit`] with the azimuth fraction `az` of `p` given.
+#[inline]
+pub fn cosine_pit_at(p: &Point, out: &mut [f64], az: f64) {
     let z = p[2].clamp(0.0, 1.0);
     out[0] = z * z;
-    out[1] = azimuth_fraction(p);
+    out[1] = az;
 }
 
 /// The cosine lobe's marginal quantiles.
@@ -202,6 +212,11 @@ impl Sampler for UniformHemisphere {
         out[0] = p[2].clamp(0.0, 1.0);
         out[1] = azimuth_fraction(p);
     }
+    #[inline]
+    fn pit_given_azimuth(&self, p: &Point, az: f64, out: &mut [f64]) {
+        out[0] = p[2].clamp(0.0, 1.0);
+        out[1] = az;
+    }
     fn marginal_quantile(&self, i: usize, q: f64) -> Option<f64> {
         match i {
             0 => Some(q),
@@ -243,6 +258,11 @@ impl Sampler for UniformSphere {
         out[0] = ((p[2] + 1.0) * 0.5).clamp(0.0, 1.0);
         out[1] = azimuth_fraction(p);
     }
+    #[inline]
+    fn pit_given_azimuth(&self, p: &Point, az: f64, out: &mut [f64]) {
+        out[0] = ((p[2] + 1.0) * 0.5).clamp(0.0, 1.0);
+        out[1] = az;
+    }
     fn marginal_quantile(&self, i: usize, q: f64) -> Option<f64> {
         match i {
             0 => Some(2.0 * q - 1.0),
@@ -259,10 +279,11 @@ fn disk_marginals() -> Vec<MarginalInfo> {
     vec![MarginalInfo::new("r", "F(r) = r²"), phi()]
 }
 
+/// The uniform disk's PIT (r², φ/2π) with the azimuth fraction `az` of `p` given.
 #[inline]
-fn disk_pit(p: &Point, out: &mut [f64]) {
+pub fn disk_pit_at(p: &Point, out: &mut [f64], az: f64) {
     out[0] = r2(p).min(1.0);
-    out[1] = azimuth_fraction(p);
+    out[1] = az;
 }
 
 fn disk_quantile(i: usize, q: f64) -> Option<f64> {
@@ -377,6 +398,11 @@ impl Sampler for SphericalCap {
     fn pit(&self, p: &Point, out: &mut [f64]) {
         out[0] = ((p[2] - self.cos_max) / (1.0 - self.cos_max)).clamp(0.0, 1.0);
         out[1] = azimuth_fraction(p);
+    }
+    #[inline]
+    fn pit_given_azimuth(&self, p: &Point, az: f64, out: &mut [f64]) {
+        out[0] = ((p[2] - self.cos_max) / (1.0 - self.cos_max)).clamp(0.0, 1.0);
+        out[1] = az;
     }
     fn marginal_quantile(&self, i: usize, q: f64) -> Option<f64> {
         match i {
