@@ -458,6 +458,97 @@ fn pit_sort_matches_a_comparison_sort() {
     );
 }
 
+/// A `.npy` file as NumPy writes it (format 1.0, C order), rows of `k` numbers.
+fn npy_bytes(descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = format!(
+        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}",
+        if fortran { "True" } else { "False" }
+    );
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend((h.len() as u16).to_le_bytes());
+    b.extend(h.as_bytes());
+    b.extend(data);
+    b
+}
+
+/// Binary samples (`.npy` f8/f4, raw `.f64`/`.f32`) give the text path's points: the same
+/// statistics for f64, a pass for f32; malformed files are errors naming the problem.
+#[test]
+fn binary_sample_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = sampler::build("cosine-hemisphere").unwrap();
+    let mut g = mt(21);
+    let mut u = vec![0.0; 2 * 5000];
+    g.fill_uniforms(&mut u);
+    let pts: Vec<[f64; 3]> = u.chunks(2).map(|c| s.sample(c)).collect();
+    let text: String = pts
+        .iter()
+        .map(|p| format!("{:?},{:?},{:?}\n", p[0], p[1], p[2]))
+        .collect();
+    let f64s: Vec<u8> = pts.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    let f32s: Vec<u8> = pts
+        .iter()
+        .flatten()
+        .flat_map(|v| (*v as f32).to_le_bytes())
+        .collect();
+    let write = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let test = |p: &std::path::Path| {
+        sampler::samples::test_file(p, "cosine-hemisphere", Columns::Auto, &Bands::default())
+    };
+    let want = test(&write("a.csv", text.as_bytes())).unwrap();
+    let d = |r: &SamplerRun| r.ks.as_ref().unwrap().marginals[0].d;
+    for (name, bytes) in [
+        ("a.f64", f64s.clone()),
+        ("a.npy", npy_bytes("<f8", false, "(5000, 3)", &f64s)),
+    ] {
+        let r = test(&write(name, &bytes)).unwrap();
+        assert_eq!(r.n, 5000);
+        assert_eq!(d(&r), d(&want), "{name}");
+        assert_eq!(
+            r.chi2.as_ref().unwrap().statistic,
+            want.chi2.as_ref().unwrap().statistic
+        );
+    }
+    for (name, bytes) in [
+        ("b.f32", f32s.clone()),
+        ("b.npy", npy_bytes("<f4", false, "(5000, 3)", &f32s)),
+    ] {
+        let r = test(&write(name, &bytes)).unwrap();
+        assert_eq!(r.verdict(), Verdict::Pass, "{name}: {}", r.summary());
+    }
+    for (bytes, says) in [
+        (npy_bytes("<i8", false, "(5000, 3)", &f64s), "dtype"),
+        (npy_bytes("<f8", true, "(5000, 3)", &f64s), "Fortran"),
+        (npy_bytes("<f8", false, "(5000, 2)", &f64s), "data bytes"),
+        (
+            npy_bytes("<f8", false, "(2500, 6)", &f64s),
+            "6 numbers a row",
+        ),
+        (npy_bytes("<f8", false, "(5000, 3, 1)", &f64s), "shape"),
+    ] {
+        let e = test(&write("bad.npy", &bytes)).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+    let e = test(&write("c.f64", &f64s[..f64s.len() - 8]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("whole number"), "{e}");
+    let mut off = f64s.clone();
+    off[..8].copy_from_slice(&2.0f64.to_le_bytes());
+    let e = test(&write("d.f64", &off)).unwrap_err().to_string();
+    assert!(e.contains("row 1") && e.contains("not on the"), "{e}");
+    let e = test(&write("e.csv", &f64s)).unwrap_err().to_string();
+    assert!(e.contains("UTF-8") || e.contains("not a number"), "{e}");
+}
+
 /// The grid's table-started cell search gives the binary search's cell for every value:
 /// random ones, every edge exactly and one ulp either side, 0 and 1.
 #[test]

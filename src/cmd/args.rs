@@ -453,8 +453,9 @@ pub struct SamplerArgs {
     /// The generator's seed.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Samples written by another program (CSV or whitespace-separated text; see --columns),
-    /// tested against --pdf or --pdf-expr.
+    /// Samples written by another program (CSV or whitespace-separated text, NumPy .npy of
+    /// <f4/<f8, or raw little-endian *.f32/*.f64; see --columns), tested against --pdf or
+    /// --pdf-expr.
     #[arg(long, conflicts_with = "name")]
     pub file: Option<PathBuf>,
     /// The built-in whose pdf and marginals the file's samples are tested against.

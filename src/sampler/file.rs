@@ -1,6 +1,13 @@
 //! Samples written by another program, tested against a built-in pdf.
 //!
-//! # Format
+//! # Binary formats
+//! NumPy `.npy` (recognised by its magic bytes; dtype `<f4` or `<f8`, C order, shape (n, k)
+//! or (n,), k numbers a row as below), or raw little-endian floats in a file named `*.f32`
+//! or `*.f64` (rows of 3 numbers on spheres and triangles, 2 on planar domains, 1 on the
+//! interval, unless `--columns` says otherwise). Same validation as text, errors naming the
+//! row; no parsing, so 10^7 rows read in the time of copying them.
+//!
+//! # Text format
 //! Text, one sample per line; fields separated by commas, semicolons, tabs or spaces; blank
 //! lines and lines starting with `#` are ignored. The columns are:
 //!
@@ -229,13 +236,223 @@ pub fn parse_samples(
     Ok(points)
 }
 
-/// Read and parse a sample file.
+/// Read and parse a sample file: NumPy `.npy` (by its magic bytes), raw little-endian
+/// `f32`/`f64` (by the extension `.f32`/`.f64`), else text.
 pub fn read_samples(
     path: &std::path::Path,
     domain: &Domain,
     columns: Columns,
 ) -> Result<Vec<Point>> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(name.clone(), e))?;
-    parse_samples(&text, &name, domain, columns)
+    let bytes = std::fs::read(path).map_err(|e| Error::io(name.clone(), e))?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if bytes.starts_with(NPY_MAGIC) {
+        let (width, f32s, data) = npy_header(&bytes, &name)?;
+        return binary_samples(data, f32s, Some(width), &name, domain, columns);
+    }
+    match ext {
+        "f32" => binary_samples(&bytes, true, None, &name, domain, columns),
+        "f64" => binary_samples(&bytes, false, None, &name, domain, columns),
+        _ => {
+            let text = String::from_utf8(bytes).map_err(|e| {
+                Error::stream(
+                    name.clone(),
+                    format!(
+                        "not UTF-8 text (byte {}): binary samples need a .npy file or the \
+                         extension .f32/.f64",
+                        e.utf8_error().valid_up_to()
+                    ),
+                )
+            })?;
+            parse_samples(&text, &name, domain, columns)
+        }
+    }
+}
+
+/// The magic bytes of a NumPy `.npy` file.
+const NPY_MAGIC: &[u8] = b"\x93NUMPY";
+
+/// The row width, element type (`true`: f32) and data of a `.npy` file (format versions 1–3,
+/// C order, dtype `<f4` or `<f8`, shape (n,) or (n, k)). The header is the Python dict
+/// literal NumPy writes (`{'descr': '<f8', 'fortran_order': False, 'shape': (n, 3), }`),
+/// read by its three keys.
+fn npy_header<'a>(bytes: &'a [u8], source: &str) -> Result<(usize, bool, &'a [u8])> {
+    let bad = |why: String| Error::stream(source, format!("not a supported .npy file: {why}"));
+    let major = *bytes.get(6).ok_or_else(|| bad("truncated".into()))?;
+    let (len, start) = match major {
+        1 => (
+            u16::from_le_bytes([
+                bytes.get(8).copied().unwrap_or(0),
+                bytes.get(9).copied().unwrap_or(0),
+            ]) as usize,
+            10,
+        ),
+        2 | 3 => {
+            let b = bytes.get(8..12).ok_or_else(|| bad("truncated".into()))?;
+            (u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize, 12)
+        }
+        v => return Err(bad(format!("format version {v}"))),
+    };
+    let header = bytes
+        .get(start..start + len)
+        .ok_or_else(|| bad("truncated header".into()))?;
+    let header = std::str::from_utf8(header).map_err(|_| bad("header is not text".into()))?;
+    let value = |key: &str| -> Option<&str> {
+        let i = header.find(&format!("'{key}'"))? + key.len() + 2;
+        let rest = header[i..].trim_start().strip_prefix(':')?.trim_start();
+        Some(rest)
+    };
+    let descr = value("descr").ok_or_else(|| bad("no 'descr'".into()))?;
+    let f32s = if descr.starts_with("'<f4'") {
+        true
+    } else if descr.starts_with("'<f8'") {
+        false
+    } else {
+        let d: String = descr.chars().take_while(|c| *c != ',').collect();
+        return Err(bad(format!("dtype {d}; samples must be '<f4' or '<f8'")));
+    };
+    if !value("fortran_order").is_some_and(|v| v.starts_with("False")) {
+        return Err(bad(
+            "Fortran order (write it with np.ascontiguousarray)".into()
+        ));
+    }
+    let shape = value("shape").ok_or_else(|| bad("no 'shape'".into()))?;
+    let inner = shape
+        .strip_prefix('(')
+        .and_then(|s| s.split(')').next())
+        .ok_or_else(|| bad(format!("shape {shape}")))?;
+    let dims: Vec<usize> = inner
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse().map_err(|_| bad(format!("shape ({inner})"))))
+        .collect::<Result<_>>()?;
+    let width = match dims.as_slice() {
+        [_] => 1,
+        [_, k] => *k,
+        _ => return Err(bad(format!("shape ({inner}); samples are (n,) or (n, k)"))),
+    };
+    let rows = dims[0];
+    let size = if f32s { 4 } else { 8 };
+    let data = &bytes[start + len..];
+    if data.len() != rows * width * size {
+        return Err(bad(format!(
+            "{} data bytes for shape ({inner}), expected {}",
+            data.len(),
+            rows * width * size
+        )));
+    }
+    Ok((width, f32s, data))
+}
+
+/// Points from binary rows of `width` numbers (`None`: from `columns`, or from the domain:
+/// 3 on spheres and triangles off the plane z = 0, 2 on planar domains, 1 on the interval).
+/// The same checks as text (finite values, on the manifold, directions renormalized),
+/// errors naming the row.
+fn binary_samples(
+    data: &[u8],
+    f32s: bool,
+    width: Option<usize>,
+    source: &str,
+    domain: &Domain,
+    columns: Columns,
+) -> Result<Vec<Point>> {
+    let size = if f32s { 4 } else { 8 };
+    let cols = match (columns, width) {
+        (Columns::Auto, Some(3)) => Columns::Xyz,
+        (Columns::Auto, Some(2)) if matches!(domain, Domain::Sphere { .. }) => Columns::ThetaPhi,
+        (Columns::Auto, Some(2)) => Columns::Xy,
+        (Columns::Auto, Some(1)) => Columns::X,
+        (Columns::Auto, None) if matches!(domain, Domain::Interval) => Columns::X,
+        (Columns::Auto, None) if domain.planar() => Columns::Xy,
+        (Columns::Auto, None) => Columns::Xyz,
+        (c, _) => c,
+    };
+    let need = match cols {
+        Columns::Xyz => 3,
+        Columns::X => 1,
+        _ => 2,
+    };
+    if let Some(w) = width
+        && w != need
+    {
+        return Err(Error::stream(
+            source,
+            format!("{w} numbers a row, but {cols:?} columns need {need}"),
+        ));
+    }
+    let row = need * size;
+    if !data.len().is_multiple_of(row) {
+        return Err(Error::stream(
+            source,
+            format!(
+                "{} bytes is not a whole number of {need}-number rows of {size}-byte floats",
+                data.len()
+            ),
+        ));
+    }
+    let read = |b: &[u8]| -> f64 {
+        if f32s {
+            f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        } else {
+            f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
+        }
+    };
+    let mut points = Vec::with_capacity(data.len() / row);
+    for (r, chunk) in data.chunks_exact(row).enumerate() {
+        let mut v = [0.0f64; 3];
+        for (k, b) in chunk.chunks_exact(size).enumerate() {
+            v[k] = read(b);
+            if !v[k].is_finite() {
+                return Err(Error::stream(
+                    source,
+                    format!(
+                        "row {}, column {}: value {} is not finite",
+                        r + 1,
+                        k + 1,
+                        v[k]
+                    ),
+                ));
+            }
+        }
+        let mut p = match cols {
+            Columns::Xyz => v,
+            Columns::Xy => [v[0], v[1], 0.0],
+            Columns::X => [v[0], 0.0, 0.0],
+            Columns::ThetaPhi => {
+                let (st, ct) = v[0].sin_cos();
+                let (sp, cp) = v[1].sin_cos();
+                [st * cp, st * sp, ct]
+            }
+            Columns::Auto => unreachable!("resolved above"),
+        };
+        let dist = domain.manifold_distance(&p);
+        if dist > MANIFOLD_TOLERANCE {
+            return Err(Error::stream(
+                source,
+                format!(
+                    "row {}: the point {p:?} is not on the {} (off by {dist:.3e}; tolerance \
+                     {MANIFOLD_TOLERANCE:e})",
+                    r + 1,
+                    domain.describe()
+                ),
+            ));
+        }
+        if let Domain::Sphere { .. } = domain {
+            let len = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            p = [p[0] / len, p[1] / len, p[2] / len];
+        }
+        points.push(p);
+    }
+    if (points.len() as u64) < super::chi2::MIN_SAMPLES {
+        return Err(Error::stream(
+            source,
+            format!(
+                "too few samples for the tests: {} found, at least {} needed",
+                points.len(),
+                super::chi2::MIN_SAMPLES
+            ),
+        ));
+    }
+    Ok(points)
 }
