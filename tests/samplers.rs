@@ -1368,3 +1368,108 @@ fn pit_spec_into_the_battery() {
     };
     control_fails_warp_passes(serial);
 }
+
+/// The README's sampler figures (between `<!-- sampler-figures:begin/end -->`) are what the
+/// binary prints: each row is one `rngharness sampler` run (MT19937, a seed of its own: on
+/// one seed the inverse-transform warps map back to the same uniforms and print the same
+/// p-values) read from its JSON. Regenerate with `fixtures/scripts/readme_sampler_figures.sh` (this test with
+/// `RNGHARNESS_UPDATE_README=1`, which rewrites the block).
+#[test]
+fn readme_sampler_figures_match_the_binary() {
+    let runs: [(&str, &str); 7] = [
+        ("cosine-hemisphere", "2^17"),
+        ("uniform-sphere", "2^17"),
+        ("concentric-disk", "2^17"),
+        ("ggx:alpha=0.1", "2^17"),
+        ("control-uniform-as-cosine", "2^17"),
+        ("control-reused-u", "2^17"),
+        ("control-cosine-exp1.02", "1e6"),
+    ];
+    let p_text = |v: &serde_json::Value| -> String {
+        let p = v["p"].as_f64().unwrap();
+        let l = v["log10_p"].as_f64().unwrap();
+        if p >= 1e-3 {
+            format!("{p:.3}")
+        } else {
+            format!("10^{l:.1}")
+        }
+    };
+    let mut table = String::from(
+        "| sampler | n | seed | KS p (Šidák) | chi-square p | verdict |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (k, (name, n)) in runs.into_iter().enumerate() {
+        let seed = (k + 1).to_string();
+        let o = cli(&[
+            name, "--n", n, "--seed", &seed, "--json", "-", "--no-svg", "-q",
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let r = &v["run"];
+        table.push_str(&format!(
+            "| `{name}` | {n} | {seed} | {} | {} | {} |\n",
+            p_text(&r["ks"]["p_value"]),
+            p_text(&r["chi2"]["p_value"]),
+            v["verdict"]["kind"].as_str().unwrap().to_uppercase()
+        ));
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
+    let text = std::fs::read_to_string(path).unwrap();
+    let (begin, end) = (
+        "<!-- sampler-figures:begin -->\n",
+        "<!-- sampler-figures:end -->",
+    );
+    let i = text
+        .find(begin)
+        .expect("the README has the sampler figures block")
+        + begin.len();
+    let j = text.find(end).unwrap();
+    if std::env::var_os("RNGHARNESS_UPDATE_README").is_some() {
+        std::fs::write(path, format!("{}{table}{}", &text[..i], &text[j..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        &text[i..j],
+        table,
+        "the README's sampler figures drifted: run fixtures/scripts/readme_sampler_figures.sh"
+    );
+}
+
+/// A warp reusing u₁ as φ = 2π·frac(7u₁) (exact marginals, a joint law on seven curves)
+/// fails the chi-square at n = 10^4 through WarpTest, with the command line's bands.
+#[test]
+fn frac_7u_azimuth_fails_at_ten_thousand() {
+    let warp = |u: &[f64]| {
+        let (r, phi) = (u[0].sqrt(), 2.0 * PI * (7.0 * u[0]).fract());
+        [r * phi.cos(), r * phi.sin(), (1.0 - u[0]).sqrt()]
+    };
+    let r = WarpTest::new(Domain::hemisphere(), warp, |p: &[f64; 3]| {
+        p[2].max(0.0) / PI
+    })
+    .samples(10_000)
+    .run()
+    .unwrap();
+    assert!(!r.is_ok(), "{}", r.summary());
+    assert!(
+        r.run.chi2.as_ref().unwrap().p_value.p() < 1e-10,
+        "{}",
+        r.summary()
+    );
+}
+
+/// At n = 10^7 the correct cosine warp passes both tests (under the null each fails with
+/// probability 2·10^-10, both together < 4·10^-10, suspect < 4·10^-3) and the cos^1.02
+/// control fails KS already at 10^6.
+#[test]
+#[ignore = "n = 10^7 (a few seconds in release): cargo test --release --test tests -- --ignored samplers::"]
+fn cosine_passes_at_ten_million_and_exp102_fails_at_a_million() {
+    let r = run(
+        "cosine-hemisphere",
+        10_000_000,
+        warp_seed("cosine-hemisphere"),
+    );
+    eprint!("{}", r.summary());
+    assert_eq!(r.verdict(), Verdict::Pass);
+    let r = run("control-cosine-exp1.02", 1_000_000, 5489);
+    eprint!("{}", r.summary());
+    assert!(r.ks.as_ref().unwrap().p_value.p() < 1e-10);
+    assert_eq!(r.verdict(), Verdict::Fail);
+}
