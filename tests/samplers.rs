@@ -1473,3 +1473,33 @@ fn cosine_passes_at_ten_million_and_exp102_fails_at_a_million() {
     assert!(r.ks.as_ref().unwrap().p_value.p() < 1e-10);
     assert_eq!(r.verdict(), Verdict::Fail);
 }
+
+/// Long text (parsed in parallel chunks) gives the points of a sequential parse and the
+/// first error in file order with its true line number.
+#[test]
+fn long_text_parses_in_parallel_like_a_sequential_parse() {
+    let mut text = String::from("# comment\nx,y,z\n");
+    text.push_str(&cosine_lines(60_000));
+    assert!(text.len() > 2 << 20);
+    let pts = parse(&text, Domain::hemisphere()).unwrap();
+    assert_eq!(pts.len(), 60_000);
+    let seq: Vec<[f64; 3]> = text
+        .lines()
+        .skip(2)
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|f| f.parse().unwrap()).collect();
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [v[0] / n, v[1] / n, v[2] / n]
+        })
+        .collect();
+    assert_eq!(pts, seq);
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[49_999] = "0.1,zz,0.3";
+    lines[55_000] = "1,2";
+    let bad = lines.join("\n");
+    let e = parse(&bad, Domain::hemisphere()).unwrap_err().to_string();
+    assert!(
+        e.contains("line 50000, column 2") && e.contains("`zz`"),
+        "{e}"
+    );
+}

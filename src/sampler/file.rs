@@ -67,13 +67,108 @@ fn split_fields(line: &str) -> Vec<&str> {
         .collect()
 }
 
+/// Text at least this long is parsed in parallel chunks (after its first data line).
+const PARALLEL_TEXT: usize = 1 << 20;
+
+/// What the lines before have fixed: the columns, the field count, whether data has begun
+/// (a header is only looked for before it).
+#[derive(Clone, Copy)]
+struct LineState {
+    cols: Columns,
+    width: Option<usize>,
+    seen_data: bool,
+}
+
 /// Parse sample text (named `source` in messages) into points of `domain`.
+///
+/// Long text is parsed in parallel: the lines up to the first point fix the columns and the
+/// field count, then the rest is cut at line ends into chunks parsed on all cores with their
+/// true line numbers; the points and the first error (in file order) are those of a
+/// sequential parse.
 pub fn parse_samples(
     text: &str,
     source: &str,
     domain: &Domain,
     columns: Columns,
 ) -> Result<Vec<Point>> {
+    use rayon::prelude::*;
+    let mut st = LineState {
+        cols: columns,
+        width: None,
+        seen_data: false,
+    };
+    let mut points = Vec::new();
+    // The head, line by line until the first point (which fixes the columns and width).
+    let mut head = 0;
+    let mut line0 = 1;
+    for line in text.split_inclusive('\n') {
+        parse_lines(line, line0, source, domain, &mut st, &mut points)?;
+        head += line.len();
+        line0 += 1;
+        if !points.is_empty() {
+            break;
+        }
+    }
+    let rest = &text[head..];
+    if rest.len() < PARALLEL_TEXT {
+        parse_lines(rest, line0, source, domain, &mut st, &mut points)?;
+    } else {
+        let parts = rayon::current_num_threads().max(1) * 4;
+        let mut cuts = vec![0];
+        for k in 1..parts {
+            let at = rest.len() * k / parts;
+            let at = rest[at..].find('\n').map_or(rest.len(), |i| at + i + 1);
+            cuts.push(at);
+        }
+        cuts.push(rest.len());
+        cuts.dedup();
+        let chunks: Vec<&str> = cuts.windows(2).map(|w| &rest[w[0]..w[1]]).collect();
+        let lines: Vec<usize> = chunks
+            .par_iter()
+            .map(|c| c.bytes().filter(|&b| b == b'\n').count())
+            .collect();
+        let mut first = Vec::with_capacity(chunks.len());
+        let mut l = line0;
+        for n in &lines {
+            first.push(l);
+            l += n;
+        }
+        let parsed: Vec<Result<Vec<Point>>> = chunks
+            .par_iter()
+            .zip(first.par_iter())
+            .map(|(c, &l)| {
+                let mut s = st;
+                let mut v = Vec::with_capacity(c.len() / 40);
+                parse_lines(c, l, source, domain, &mut s, &mut v).map(|_| v)
+            })
+            .collect();
+        for r in parsed {
+            points.extend(r?);
+        }
+    }
+    if (points.len() as u64) < super::chi2::MIN_SAMPLES {
+        return Err(Error::stream(
+            source,
+            format!(
+                "too few samples for the tests: {} found, at least {} needed",
+                points.len(),
+                super::chi2::MIN_SAMPLES
+            ),
+        ));
+    }
+    Ok(points)
+}
+
+/// Parse `text`'s lines (the first is line `line0` of `source`) into `points`, with the
+/// columns, width and header state `st` of the lines before.
+fn parse_lines(
+    text: &str,
+    line0: usize,
+    source: &str,
+    domain: &Domain,
+    st: &mut LineState,
+    points: &mut Vec<Point>,
+) -> Result<()> {
     let err = |line: usize, col: Option<usize>, problem: String| {
         let at = match col {
             Some(c) => format!("line {line}, column {c}"),
@@ -81,33 +176,32 @@ pub fn parse_samples(
         };
         Error::stream(source, format!("{at}: {problem}"))
     };
-    let mut cols = columns;
-    let mut width: Option<usize> = None;
-    let mut points = Vec::new();
-    let mut seen_data = false;
     for (i, raw) in text.lines().enumerate() {
-        let lineno = i + 1;
+        let lineno = line0 + i;
         let line = raw.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
         let fields = split_fields(line);
-        if !seen_data
+        if !st.seen_data
             && fields.iter().any(|f| f.parse::<f64>().is_err())
             && let Some(h) = header_columns(&fields)
         {
-            if cols != Columns::Auto && cols != h {
+            if st.cols != Columns::Auto && st.cols != h {
                 return Err(err(
                     lineno,
                     None,
-                    format!("the header says {h:?} columns but {cols:?} was asked for"),
+                    format!(
+                        "the header says {h:?} columns but {:?} was asked for",
+                        st.cols
+                    ),
                 ));
             }
-            cols = h;
-            seen_data = true;
+            st.cols = h;
+            st.seen_data = true;
             continue;
         }
-        seen_data = true;
+        st.seen_data = true;
         let mut vals = [0.0f64; 3];
         if fields.len() > 3 || fields.is_empty() {
             return Err(err(
@@ -133,8 +227,8 @@ pub fn parse_samples(
             }
             vals[c] = v;
         }
-        match width {
-            None => width = Some(fields.len()),
+        match st.width {
+            None => st.width = Some(fields.len()),
             Some(w) if w != fields.len() => {
                 return Err(err(
                     lineno,
@@ -144,8 +238,8 @@ pub fn parse_samples(
             }
             _ => {}
         }
-        if cols == Columns::Auto {
-            cols = match (fields.len(), domain) {
+        if st.cols == Columns::Auto {
+            st.cols = match (fields.len(), domain) {
                 (3, _) => Columns::Xyz,
                 (2, Domain::Sphere { .. }) => Columns::ThetaPhi,
                 (2, d) if d.planar() => Columns::Xy,
@@ -162,7 +256,7 @@ pub fn parse_samples(
                 _ => Columns::X,
             };
         }
-        let need = match cols {
+        let need = match st.cols {
             Columns::Xyz => 3,
             Columns::X => 1,
             _ => 2,
@@ -171,10 +265,14 @@ pub fn parse_samples(
             return Err(err(
                 lineno,
                 None,
-                format!("{} fields, but {cols:?} columns need {need}", fields.len()),
+                format!(
+                    "{} fields, but {:?} columns need {need}",
+                    fields.len(),
+                    st.cols
+                ),
             ));
         }
-        let mut p = match cols {
+        let mut p = match st.cols {
             Columns::Xyz => vals,
             Columns::Xy => [vals[0], vals[1], 0.0],
             Columns::X => [vals[0], 0.0, 0.0],
@@ -185,7 +283,7 @@ pub fn parse_samples(
             }
             Columns::Auto => unreachable!("resolved above"),
         };
-        if cols == Columns::Xy && !domain.planar() {
+        if st.cols == Columns::Xy && !domain.planar() {
             return Err(err(
                 lineno,
                 None,
@@ -195,7 +293,7 @@ pub fn parse_samples(
                 ),
             ));
         }
-        if cols == Columns::X && *domain != Domain::Interval {
+        if st.cols == Columns::X && *domain != Domain::Interval {
             return Err(err(
                 lineno,
                 None,
@@ -223,17 +321,7 @@ pub fn parse_samples(
         }
         points.push(p);
     }
-    if (points.len() as u64) < super::chi2::MIN_SAMPLES {
-        return Err(Error::stream(
-            source,
-            format!(
-                "too few samples for the tests: {} found, at least {} needed",
-                points.len(),
-                super::chi2::MIN_SAMPLES
-            ),
-        ));
-    }
-    Ok(points)
+    Ok(())
 }
 
 /// Read and parse a sample file: NumPy `.npy` (by its magic bytes), raw little-endian
