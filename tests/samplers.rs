@@ -101,6 +101,34 @@ fn smaller_tail(p: &PValue) -> f64 {
     p.p().min(p.one_minus_p())
 }
 
+/// Each warp's own seed, derived from 5489 and its name: correct inverse-transform warps
+/// driven by one seed map back to the same uniforms and give nearly the same p-values, so
+/// "every warp passes" on one seed would be one test, not ten.
+fn warp_seed(name: &str) -> u64 {
+    derive_seed(5489, name) & 0xffff_ffff
+}
+
+/// Independent seeds: on one shared seed every warp with φ = 2πu₂ has the very same φ
+/// marginal (the same p-value to the last bit), so "every warp passes" was one test of φ;
+/// with each warp's own seed no two φ p-values coincide.
+#[test]
+fn warps_draw_independent_uniforms() {
+    let phi_p = |n: &str, seed: u64| run(n, 1 << 12, seed).ks.unwrap().marginals[1].p_value.p();
+    assert_eq!(
+        phi_p("cosine-hemisphere", 5489),
+        phi_p("uniform-hemisphere", 5489)
+    );
+    let names = warps();
+    let seeds: std::collections::BTreeSet<u64> = names.iter().map(|n| warp_seed(n)).collect();
+    assert_eq!(seeds.len(), names.len());
+    let ps: Vec<f64> = names.iter().map(|n| phi_p(n, warp_seed(n))).collect();
+    for i in 0..ps.len() {
+        for j in 0..i {
+            assert!(ps[i] != ps[j], "{} and {}: {ps:?}", names[i], names[j]);
+        }
+    }
+}
+
 /// 2^17 points: above the exact-recursion range of `stats::ks` (n > 10^5 uses Pelz–Good,
 /// microseconds), so the default suite stays fast.
 const CHEAP_N: u64 = 1 << 17;
@@ -110,7 +138,7 @@ fn every_warp_passes_both_checks_cheap() {
     let names = warps();
     assert_eq!(names.len(), 10);
     for name in names {
-        let r = run(name, CHEAP_N, 5489);
+        let r = run(name, CHEAP_N, warp_seed(name));
         assert_passes(&r);
         assert_eq!(r.words, 2 * CHEAP_N);
     }
@@ -192,7 +220,7 @@ fn gross_controls_fail_cheap() {
 #[ignore = "acceptance at n = 10^6 (about 3 s in release): cargo test --release --test tests -- --ignored samplers::"]
 fn every_warp_passes_both_checks_at_a_million() {
     for name in warps() {
-        let r = run(name, 1_000_000, 5489);
+        let r = run(name, 1_000_000, warp_seed(name));
         eprint!("{}", r.summary());
         assert_passes(&r);
     }
@@ -322,6 +350,47 @@ mod prop {
     }
 }
 
+/// Every built-in pdf passes the normalization rule (|∫pdf − 1| ≤ 1e-10 + 4 × the
+/// quadrature's error estimate) on small and large grids, with an error estimate below
+/// 3e-11; the same pdf scaled by 1 + 1e-8 fails it (so the rule sees 1e-8, far below what
+/// any chi-square sees).
+#[test]
+fn every_built_in_pdf_is_normalized_to_1e_10() {
+    for name in warps()
+        .into_iter()
+        .chain(["phong:exponent=500", "ggx:alpha=0.01", "ggx:alpha=5"])
+    {
+        let s = sampler::build(name).unwrap();
+        for (na, nb) in [(4, 4), (36, 36)] {
+            let pdf = |p: &[f64; 3]| s.pdf(p);
+            let grid = chi2::Grid::new(&pdf, s.domain(), na, nb).unwrap();
+            let mut h = chi2::Histogram::new(grid);
+            for k in 0..1000u64 {
+                h.add(&s.sample(&[
+                    (k as f64 + 0.5) / 1000.0,
+                    ((k * 7919) % 1000) as f64 / 1000.0,
+                ]));
+            }
+            let r = chi2::chi2_test(&h, &pdf).unwrap();
+            assert!(
+                !r.not_normalized && r.normalization_error < 3e-11,
+                "{name} {na}×{nb}: ∫pdf − 1 = {:e} ± {:e}",
+                r.normalization_integral - 1.0,
+                r.normalization_error
+            );
+            assert!((r.pdf_integral - r.normalization_integral).abs() < 1e-10);
+            let scaled = |p: &[f64; 3]| s.pdf(p) * (1.0 + 1e-8);
+            let r = chi2::chi2_test(&h, &scaled).unwrap();
+            assert!(r.not_normalized, "{name}: 1 + 1e-8 passed");
+            assert!(
+                r.notes.iter().any(|n| n.contains("1.0000000100")),
+                "{:?}",
+                r.notes
+            );
+        }
+    }
+}
+
 #[test]
 fn pdf_integrates_to_one_and_cells_match_closed_forms() {
     for name in warps()
@@ -394,6 +463,166 @@ fn pit_sort_matches_a_comparison_sort() {
         v.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
         want.iter().map(|x| (x + 0.0).to_bits()).collect::<Vec<_>>()
     );
+}
+
+/// A `.npy` file as NumPy writes it (format 1.0, C order), rows of `k` numbers.
+fn npy_bytes(descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = format!(
+        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}",
+        if fortran { "True" } else { "False" }
+    );
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend((h.len() as u16).to_le_bytes());
+    b.extend(h.as_bytes());
+    b.extend(data);
+    b
+}
+
+/// Binary samples (`.npy` f8/f4, raw `.f64`/`.f32`) give the text path's points: the same
+/// statistics for f64, a pass for f32; malformed files are errors naming the problem.
+#[test]
+fn binary_sample_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = sampler::build("cosine-hemisphere").unwrap();
+    let mut g = mt(21);
+    let mut u = vec![0.0; 2 * 5000];
+    g.fill_uniforms(&mut u);
+    let pts: Vec<[f64; 3]> = u.chunks(2).map(|c| s.sample(c)).collect();
+    let text: String = pts
+        .iter()
+        .map(|p| format!("{:?},{:?},{:?}\n", p[0], p[1], p[2]))
+        .collect();
+    let f64s: Vec<u8> = pts.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    let f32s: Vec<u8> = pts
+        .iter()
+        .flatten()
+        .flat_map(|v| (*v as f32).to_le_bytes())
+        .collect();
+    let write = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let test = |p: &std::path::Path| {
+        sampler::samples::test_file(p, "cosine-hemisphere", Columns::Auto, &Bands::default())
+    };
+    let want = test(&write("a.csv", text.as_bytes())).unwrap();
+    let d = |r: &SamplerRun| r.ks.as_ref().unwrap().marginals[0].d;
+    for (name, bytes) in [
+        ("a.f64", f64s.clone()),
+        ("a.npy", npy_bytes("<f8", false, "(5000, 3)", &f64s)),
+    ] {
+        let r = test(&write(name, &bytes)).unwrap();
+        assert_eq!(r.n, 5000);
+        assert_eq!(d(&r), d(&want), "{name}");
+        assert_eq!(
+            r.chi2.as_ref().unwrap().statistic,
+            want.chi2.as_ref().unwrap().statistic
+        );
+    }
+    for (name, bytes) in [
+        ("b.f32", f32s.clone()),
+        ("b.npy", npy_bytes("<f4", false, "(5000, 3)", &f32s)),
+    ] {
+        let r = test(&write(name, &bytes)).unwrap();
+        assert_eq!(r.verdict(), Verdict::Pass, "{name}: {}", r.summary());
+    }
+    for (bytes, says) in [
+        (npy_bytes("<i8", false, "(5000, 3)", &f64s), "dtype"),
+        (npy_bytes("<f8", true, "(5000, 3)", &f64s), "Fortran"),
+        (npy_bytes("<f8", false, "(5000, 2)", &f64s), "data bytes"),
+        (
+            npy_bytes("<f8", false, "(2500, 6)", &f64s),
+            "6 numbers a row",
+        ),
+        (npy_bytes("<f8", false, "(5000, 3, 1)", &f64s), "shape"),
+    ] {
+        let e = test(&write("bad.npy", &bytes)).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+    let e = test(&write("c.f64", &f64s[..f64s.len() - 8]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("whole number"), "{e}");
+    let mut off = f64s.clone();
+    off[..8].copy_from_slice(&2.0f64.to_le_bytes());
+    let e = test(&write("d.f64", &off)).unwrap_err().to_string();
+    assert!(e.contains("row 1") && e.contains("not on the"), "{e}");
+    let e = test(&write("e.csv", &f64s)).unwrap_err().to_string();
+    assert!(e.contains("UTF-8") || e.contains("not a number"), "{e}");
+}
+
+/// The grid's table-started cell search gives the binary search's cell for every value:
+/// random ones, every edge exactly and one ulp either side, 0 and 1.
+#[test]
+fn grid_cells_match_a_binary_search() {
+    let s = sampler::build("ggx:alpha=0.1").unwrap();
+    let pdf = |p: &[f64; 3]| s.pdf(p);
+    let grid = chi2::Grid::new(&pdf, s.domain(), 37, 5).unwrap();
+    let e = &grid.a_edges;
+    let want = |a: f64| e.partition_point(|&x| x <= a).clamp(1, grid.na()) - 1;
+    let mut vals: Vec<f64> = vec![0.0, 1.0, 0.5];
+    for &x in e.iter() {
+        vals.extend([
+            x,
+            f64::from_bits(x.to_bits() + 1),
+            f64::from_bits(x.to_bits().max(1) - 1),
+        ]);
+    }
+    let mut g = mt(5);
+    let mut u = vec![0.0; 10_000];
+    g.fill_uniforms(&mut u);
+    vals.extend(u);
+    for a in vals.into_iter().filter(|a| (0.0..=1.0).contains(a)) {
+        for b in [0.0, 0.3, 0.999] {
+            assert_eq!(
+                grid.cell_of_chart((a, b)),
+                want(a) * 5 + (b * 5.0) as usize,
+                "a = {a:e}"
+            );
+        }
+    }
+}
+
+/// KS without sorting (two passes over bucket counts) gives the sorted computation's D_n,
+/// D_n^±, plot points and worst point bit for bit: uniform samples, skewed ones (the max
+/// deviation in one place), piles in one bucket, ties, exact 0 and 1, tiny n.
+#[test]
+fn ks_without_sorting_matches_the_sorted_computation() {
+    let mut g = mt(7);
+    let mut cases: Vec<Vec<f64>> = Vec::new();
+    for n in [1usize, 2, 3, 17, 1000, 100_000] {
+        let mut v = vec![0.0; n];
+        g.fill_uniforms(&mut v);
+        cases.push(v.clone());
+        cases.push(v.iter().map(|x| x * x).collect());
+        cases.push(v.iter().map(|x| x.powf(0.3)).collect());
+    }
+    let mut v = vec![0.0; 20_000];
+    g.fill_uniforms(&mut v);
+    v.extend([0.0, -0.0, 1.0, 1.0, 0.5, 0.5]);
+    v.extend((0..5000).map(|i| 0.25 + i as f64 * 1e-12));
+    cases.push(v);
+    cases.push(vec![0.5; 300]);
+    cases.push((0..4096).map(|i| i as f64 / 4096.0).collect());
+    for (k, v) in cases.iter().enumerate() {
+        let a = ks::ks_unsorted(v, "u", "F").unwrap();
+        let b = ks::ks_one(&mut v.clone(), "u", "F").unwrap();
+        let bits = |x: f64| x.to_bits();
+        assert_eq!(
+            (bits(a.d), bits(a.d_plus), bits(a.d_minus)),
+            (bits(b.d), bits(b.d_plus), bits(b.d_minus)),
+            "case {k}"
+        );
+        assert_eq!(a.plot.points, b.plot.points, "case {k}");
+        assert_eq!(a.plot.worst, b.plot.worst, "case {k}");
+    }
+    assert!(ks::ks_unsorted(&[0.5, f64::NAN], "u", "F").is_err());
+    assert!(ks::ks_unsorted(&[0.5, 1.5], "u", "F").is_err());
 }
 
 /// Cosine-weighted directions from Python's own generator (Mersenne Twister, seeded 2024,
@@ -521,7 +750,7 @@ fn bad_sample_files_are_errors_naming_line_and_column() {
     assert!(msg("").contains("too few samples"));
     // x,y columns on a directional pdf.
     let m = msg("x,y\n0.1,0.2\n");
-    assert!(m.contains("disk"), "{m}");
+    assert!(m.contains("plane z = 0"), "{m}");
     // theta,phi columns are accepted and converted.
     let tp: String = (0..150)
         .map(|i| format!("{} {}\n", 0.01 * i as f64, 0.04 * i as f64))
@@ -727,6 +956,180 @@ fn user_warps_from_closures() {
             .run()
             .is_err()
     );
+}
+
+/// Uniform points of each command-line domain (inverse transforms), and text for a file.
+fn domain_samples(domain: &str, n: usize, seed: u64) -> String {
+    let mut g = mt(seed);
+    let mut u = vec![0.0; 2 * n];
+    g.fill_uniforms(&mut u);
+    u.chunks(2)
+        .map(|c| {
+            let (u1, u2) = (c[0], c[1]);
+            match domain {
+                "sphere" => {
+                    let z = 1.0 - 2.0 * u1;
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    let ph = 2.0 * PI * u2;
+                    format!("{},{},{}\n", r * ph.cos(), r * ph.sin(), z)
+                }
+                "hemisphere" => {
+                    // cosine-weighted
+                    let (r, ph) = (u1.sqrt(), 2.0 * PI * u2);
+                    format!("{},{},{}\n", r * ph.cos(), r * ph.sin(), (1.0 - u1).sqrt())
+                }
+                "disk" => {
+                    let (r, ph) = (u1.sqrt(), 2.0 * PI * u2);
+                    format!("{},{}\n", r * ph.cos(), r * ph.sin())
+                }
+                "square" => format!("{u1},{u2}\n"),
+                "triangle" => {
+                    let s = u1.sqrt();
+                    format!("{},{}\n", s * (1.0 - u2), s * u2)
+                }
+                "interval" => format!("{}\n", u1.sqrt()),
+                _ => unreachable!(),
+            }
+        })
+        .collect()
+}
+
+/// `--pdf-expr` on every domain: the right pdf passes, the same pdf times 1.01 fails for
+/// normalization at n = 10^5 (exit 1, the integral in the message), a wrong shape fails the
+/// tests; bad expressions and options are errors naming the option (exit 2).
+#[test]
+fn pdf_expressions_on_every_domain() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let cases = [
+        ("hemisphere", "cos(theta)/pi", "1/(2*pi)"),
+        ("sphere", "1/(4*pi)", "(1+z)/(4*pi)"),
+        ("disk", "1/pi", "2*(1-r)*3/(2*pi)"),
+        ("square", "1", "x+y"),
+        ("triangle", "2", "6*x"),
+        ("interval", "2*x", "1"),
+    ];
+    for (i, (domain, good, wrong)) in cases.iter().enumerate() {
+        let f = dir.path().join(format!("{domain}.csv"));
+        std::fs::write(&f, domain_samples(domain, 100_000, 100 + i as u64)).unwrap();
+        let file = f.to_str().unwrap();
+        let go = |expr: &str| {
+            cli(&[
+                "--file",
+                file,
+                "--pdf-expr",
+                expr,
+                "--domain",
+                domain,
+                "--out",
+                out,
+                "--no-svg",
+            ])
+        };
+        let o = go(good);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{domain} {good}: {e}");
+        assert!(e.contains("KS") && e.contains("chi-square"), "{e}");
+        let o = go(&format!("1.01*({good})"));
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{domain} 1.01×: {e}");
+        assert!(e.contains("integrates to 1.010000000000"), "{e}");
+        let o = go(wrong);
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{domain} {wrong}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let f = dir.path().join("hemisphere.csv");
+    let file = f.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec!["--pdf-expr", "cos(thet)/pi"],
+            "unknown variable `thet`",
+        ),
+        (vec!["--pdf-expr", "cos(theta"], "--pdf-expr"),
+        (vec!["--pdf-expr", "z-0.5"], "≥ 0"),
+        (
+            vec!["--pdf-expr", "1/pi", "--domain", "cube"],
+            "unknown domain `cube`",
+        ),
+        (
+            vec!["--pdf-expr", "z/pi", "--resolution", "0"],
+            "--resolution",
+        ),
+        (
+            vec!["--pdf-expr", "z/pi", "--resolution", "3000x3000"],
+            "--resolution",
+        ),
+        (
+            vec!["--pdf-expr", "z/pi", "--fail-below", "0.2"],
+            "--fail-below",
+        ),
+        (vec!["--pdf-expr", "1", "--domain", "square"], "plane z = 0"),
+    ] {
+        let mut a = vec!["--file", file, "--out", out, "-q"];
+        a.extend(args.iter());
+        let o = cli(&a);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(says), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    let o = cli(&["--file", file, "--out", out, "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--pdf-expr"));
+}
+
+/// `--resolution` sets the chi-square grid; `--fail-below`/`--suspect-below` set the bands
+/// (the defaults are the same as `run` and `WarpTest`).
+#[test]
+fn resolution_and_bands_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("r.json");
+    let j = json.to_str().unwrap();
+    let base = [
+        "cosine-hemisphere",
+        "--n",
+        "1e5",
+        "--no-svg",
+        "-q",
+        "--json",
+        j,
+    ];
+    let read = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let mut a = base.to_vec();
+    a.extend(["--resolution", "40x20"]);
+    assert_eq!(cli(&a).status.code(), Some(0));
+    let v = read();
+    assert_eq!(v["run"]["chi2"]["cells"], serde_json::json!([40, 20]));
+    // Bands so wide that a correct warp fails: the thresholds are used.
+    let mut a = base.to_vec();
+    a.extend(["--fail-below", "0.45", "--suspect-below", "0.49"]);
+    assert_eq!(cli(&a).status.code(), Some(1));
+    assert_eq!(
+        Bands::default(),
+        Bands {
+            suspect: 1e-3,
+            fail: 1e-10
+        }
+    );
+    // WarpTest judges a non-normalized pdf as the command line does.
+    let warp = |u: &[f64]| {
+        let (r, phi) = (u[0].sqrt(), 2.0 * PI * u[1]);
+        [r * phi.cos(), r * phi.sin(), (1.0 - u[0]).sqrt()]
+    };
+    let r = WarpTest::new(Domain::hemisphere(), warp, |p: &[f64; 3]| {
+        1.01 * p[2].max(0.0) / PI
+    })
+    .samples(1000)
+    .run()
+    .unwrap();
+    assert!(!r.is_ok(), "{}", r.summary());
+    assert!(r.summary().contains("integrates to 1.010000000000"));
 }
 
 /// Pearson's chi-square of successive pairs of a uniform stream on a 16 × 16 grid (a
@@ -971,4 +1374,139 @@ fn pit_spec_into_the_battery() {
             .unwrap()
     };
     control_fails_warp_passes(serial);
+}
+
+/// The README's sampler figures (between `<!-- sampler-figures:begin/end -->`) are what the
+/// binary prints: each row is one `rngharness sampler` run (MT19937, a seed of its own: on
+/// one seed the inverse-transform warps map back to the same uniforms and print the same
+/// p-values) read from its JSON. Regenerate with `fixtures/scripts/readme_sampler_figures.sh` (this test with
+/// `RNGHARNESS_UPDATE_README=1`, which rewrites the block).
+#[test]
+fn readme_sampler_figures_match_the_binary() {
+    let runs: [(&str, &str); 7] = [
+        ("cosine-hemisphere", "2^17"),
+        ("uniform-sphere", "2^17"),
+        ("concentric-disk", "2^17"),
+        ("ggx:alpha=0.1", "2^17"),
+        ("control-uniform-as-cosine", "2^17"),
+        ("control-reused-u", "2^17"),
+        ("control-cosine-exp1.02", "1e6"),
+    ];
+    let p_text = |v: &serde_json::Value| -> String {
+        let p = v["p"].as_f64().unwrap();
+        let l = v["log10_p"].as_f64().unwrap();
+        if p >= 1e-3 {
+            format!("{p:.3}")
+        } else {
+            format!("10^{l:.1}")
+        }
+    };
+    let mut table = String::from(
+        "| sampler | n | seed | KS p (Šidák) | chi-square p | verdict |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (k, (name, n)) in runs.into_iter().enumerate() {
+        let seed = (k + 1).to_string();
+        let o = cli(&[
+            name, "--n", n, "--seed", &seed, "--json", "-", "--no-svg", "-q",
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let r = &v["run"];
+        table.push_str(&format!(
+            "| `{name}` | {n} | {seed} | {} | {} | {} |\n",
+            p_text(&r["ks"]["p_value"]),
+            p_text(&r["chi2"]["p_value"]),
+            v["verdict"]["kind"].as_str().unwrap().to_uppercase()
+        ));
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
+    let text = std::fs::read_to_string(path).unwrap();
+    let (begin, end) = (
+        "<!-- sampler-figures:begin -->\n",
+        "<!-- sampler-figures:end -->",
+    );
+    let i = text
+        .find(begin)
+        .expect("the README has the sampler figures block")
+        + begin.len();
+    let j = text.find(end).unwrap();
+    if std::env::var_os("RNGHARNESS_UPDATE_README").is_some() {
+        std::fs::write(path, format!("{}{table}{}", &text[..i], &text[j..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        &text[i..j],
+        table,
+        "the README's sampler figures drifted: run fixtures/scripts/readme_sampler_figures.sh"
+    );
+}
+
+/// A warp reusing u₁ as φ = 2π·frac(7u₁) (exact marginals, a joint law on seven curves)
+/// fails the chi-square at n = 10^4 through WarpTest, with the command line's bands.
+#[test]
+fn frac_7u_azimuth_fails_at_ten_thousand() {
+    let warp = |u: &[f64]| {
+        let (r, phi) = (u[0].sqrt(), 2.0 * PI * (7.0 * u[0]).fract());
+        [r * phi.cos(), r * phi.sin(), (1.0 - u[0]).sqrt()]
+    };
+    let r = WarpTest::new(Domain::hemisphere(), warp, |p: &[f64; 3]| {
+        p[2].max(0.0) / PI
+    })
+    .samples(10_000)
+    .run()
+    .unwrap();
+    assert!(!r.is_ok(), "{}", r.summary());
+    assert!(
+        r.run.chi2.as_ref().unwrap().p_value.p() < 1e-10,
+        "{}",
+        r.summary()
+    );
+}
+
+/// At n = 10^7 the correct cosine warp passes both tests (under the null each fails with
+/// probability 2·10^-10, both together < 4·10^-10, suspect < 4·10^-3) and the cos^1.02
+/// control fails KS already at 10^6.
+#[test]
+#[ignore = "n = 10^7 (a few seconds in release): cargo test --release --test tests -- --ignored samplers::"]
+fn cosine_passes_at_ten_million_and_exp102_fails_at_a_million() {
+    let r = run(
+        "cosine-hemisphere",
+        10_000_000,
+        warp_seed("cosine-hemisphere"),
+    );
+    eprint!("{}", r.summary());
+    assert_eq!(r.verdict(), Verdict::Pass);
+    let r = run("control-cosine-exp1.02", 1_000_000, 5489);
+    eprint!("{}", r.summary());
+    assert!(r.ks.as_ref().unwrap().p_value.p() < 1e-10);
+    assert_eq!(r.verdict(), Verdict::Fail);
+}
+
+/// Long text (parsed in parallel chunks) gives the points of a sequential parse and the
+/// first error in file order with its true line number.
+#[test]
+fn long_text_parses_in_parallel_like_a_sequential_parse() {
+    let mut text = String::from("# comment\nx,y,z\n");
+    text.push_str(&cosine_lines(60_000));
+    assert!(text.len() > 2 << 20);
+    let pts = parse(&text, Domain::hemisphere()).unwrap();
+    assert_eq!(pts.len(), 60_000);
+    let seq: Vec<[f64; 3]> = text
+        .lines()
+        .skip(2)
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|f| f.parse().unwrap()).collect();
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [v[0] / n, v[1] / n, v[2] / n]
+        })
+        .collect();
+    assert_eq!(pts, seq);
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[49_999] = "0.1,zz,0.3";
+    lines[55_000] = "1,2";
+    let bad = lines.join("\n");
+    let e = parse(&bad, Domain::hemisphere()).unwrap_err().to_string();
+    assert!(
+        e.contains("line 50000, column 2") && e.contains("`zz`"),
+        "{e}"
+    );
 }

@@ -1,16 +1,25 @@
 //! Samples written by another program, tested against a built-in pdf.
 //!
-//! # Format
+//! # Binary formats
+//! NumPy `.npy` (recognised by its magic bytes; dtype `<f4` or `<f8`, C order, shape (n, k)
+//! or (n,), k numbers a row as below), or raw little-endian floats in a file named `*.f32`
+//! or `*.f64` (rows of 3 numbers on spheres and triangles, 2 on planar domains, 1 on the
+//! interval, unless `--columns` says otherwise). Same validation as text, errors naming the
+//! row; no parsing, so 10^7 rows read in the time of copying them.
+//!
+//! # Text format
 //! Text, one sample per line; fields separated by commas, semicolons, tabs or spaces; blank
 //! lines and lines starting with `#` are ignored. The columns are:
 //!
 //! * `x,y,z` — three numbers: a point (a unit vector for directional pdfs);
 //! * `theta,phi` — two numbers, radians: the direction (sin θ cos φ, sin θ sin φ, cos θ);
-//! * `x,y` — two numbers: a point of the unit disk (disk pdfs only).
+//! * `x,y` — two numbers: a point of a domain in the plane z = 0 (the disk, the square, a
+//!   triangle there);
+//! * `x` — one number: a point of the interval.
 //!
-//! An optional header line names them (`x,y,z`, `theta,phi` or `θ,φ`, `x,y`; any case).
+//! An optional header line names them (`x,y,z`, `theta,phi` or `θ,φ`, `x,y`, `x`; any case).
 //! Without a header, three fields mean `x,y,z`; two mean `theta,phi` for directional pdfs and
-//! `x,y` for the disk. [`Columns`] overrides the guess.
+//! `x,y` for planar ones; one means `x`. [`Columns`] overrides the guess.
 //!
 //! # Validation (each an error naming the line and column; never a pass)
 //! A field that is not a number, a non-finite value, a line with a different number of
@@ -34,8 +43,10 @@ pub enum Columns {
     Xyz,
     /// θ, φ in radians.
     ThetaPhi,
-    /// x, y on the unit disk.
+    /// x, y on a planar domain (the unit disk, the square, a triangle in z = 0).
     Xy,
+    /// x on the interval.
+    X,
 }
 
 fn header_columns(fields: &[&str]) -> Option<Columns> {
@@ -45,6 +56,7 @@ fn header_columns(fields: &[&str]) -> Option<Columns> {
         ["x", "y", "z"] => Some(Columns::Xyz),
         ["theta", "phi"] | ["θ", "φ"] => Some(Columns::ThetaPhi),
         ["x", "y"] => Some(Columns::Xy),
+        ["x"] => Some(Columns::X),
         _ => None,
     }
 }
@@ -55,13 +67,108 @@ fn split_fields(line: &str) -> Vec<&str> {
         .collect()
 }
 
+/// Text at least this long is parsed in parallel chunks (after its first data line).
+const PARALLEL_TEXT: usize = 1 << 20;
+
+/// What the lines before have fixed: the columns, the field count, whether data has begun
+/// (a header is only looked for before it).
+#[derive(Clone, Copy)]
+struct LineState {
+    cols: Columns,
+    width: Option<usize>,
+    seen_data: bool,
+}
+
 /// Parse sample text (named `source` in messages) into points of `domain`.
+///
+/// Long text is parsed in parallel: the lines up to the first point fix the columns and the
+/// field count, then the rest is cut at line ends into chunks parsed on all cores with their
+/// true line numbers; the points and the first error (in file order) are those of a
+/// sequential parse.
 pub fn parse_samples(
     text: &str,
     source: &str,
     domain: &Domain,
     columns: Columns,
 ) -> Result<Vec<Point>> {
+    use rayon::prelude::*;
+    let mut st = LineState {
+        cols: columns,
+        width: None,
+        seen_data: false,
+    };
+    let mut points = Vec::new();
+    // The head, line by line until the first point (which fixes the columns and width).
+    let mut head = 0;
+    let mut line0 = 1;
+    for line in text.split_inclusive('\n') {
+        parse_lines(line, line0, source, domain, &mut st, &mut points)?;
+        head += line.len();
+        line0 += 1;
+        if !points.is_empty() {
+            break;
+        }
+    }
+    let rest = &text[head..];
+    if rest.len() < PARALLEL_TEXT {
+        parse_lines(rest, line0, source, domain, &mut st, &mut points)?;
+    } else {
+        let parts = rayon::current_num_threads().max(1) * 4;
+        let mut cuts = vec![0];
+        for k in 1..parts {
+            let at = rest.len() * k / parts;
+            let at = rest[at..].find('\n').map_or(rest.len(), |i| at + i + 1);
+            cuts.push(at);
+        }
+        cuts.push(rest.len());
+        cuts.dedup();
+        let chunks: Vec<&str> = cuts.windows(2).map(|w| &rest[w[0]..w[1]]).collect();
+        let lines: Vec<usize> = chunks
+            .par_iter()
+            .map(|c| c.bytes().filter(|&b| b == b'\n').count())
+            .collect();
+        let mut first = Vec::with_capacity(chunks.len());
+        let mut l = line0;
+        for n in &lines {
+            first.push(l);
+            l += n;
+        }
+        let parsed: Vec<Result<Vec<Point>>> = chunks
+            .par_iter()
+            .zip(first.par_iter())
+            .map(|(c, &l)| {
+                let mut s = st;
+                let mut v = Vec::with_capacity(c.len() / 40);
+                parse_lines(c, l, source, domain, &mut s, &mut v).map(|_| v)
+            })
+            .collect();
+        for r in parsed {
+            points.extend(r?);
+        }
+    }
+    if (points.len() as u64) < super::chi2::MIN_SAMPLES {
+        return Err(Error::stream(
+            source,
+            format!(
+                "too few samples for the tests: {} found, at least {} needed",
+                points.len(),
+                super::chi2::MIN_SAMPLES
+            ),
+        ));
+    }
+    Ok(points)
+}
+
+/// Parse `text`'s lines (the first is line `line0` of `source`) into `points`, with the
+/// columns, width and header state `st` of the lines before.
+fn parse_lines(
+    text: &str,
+    line0: usize,
+    source: &str,
+    domain: &Domain,
+    st: &mut LineState,
+    points: &mut Vec<Point>,
+) -> Result<()> {
     let err = |line: usize, col: Option<usize>, problem: String| {
         let at = match col {
             Some(c) => format!("line {line}, column {c}"),
@@ -69,40 +176,40 @@ pub fn parse_samples(
         };
         Error::stream(source, format!("{at}: {problem}"))
     };
-    let mut cols = columns;
-    let mut width: Option<usize> = None;
-    let mut points = Vec::new();
-    let mut seen_data = false;
     for (i, raw) in text.lines().enumerate() {
-        let lineno = i + 1;
+        let lineno = line0 + i;
         let line = raw.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
         let fields = split_fields(line);
-        if !seen_data
+        if !st.seen_data
             && fields.iter().any(|f| f.parse::<f64>().is_err())
             && let Some(h) = header_columns(&fields)
         {
-            if cols != Columns::Auto && cols != h {
+            if st.cols != Columns::Auto && st.cols != h {
                 return Err(err(
                     lineno,
                     None,
-                    format!("the header says {h:?} columns but {cols:?} was asked for"),
+                    format!(
+                        "the header says {h:?} columns but {:?} was asked for",
+                        st.cols
+                    ),
                 ));
             }
-            cols = h;
-            seen_data = true;
+            st.cols = h;
+            st.seen_data = true;
             continue;
         }
-        seen_data = true;
+        st.seen_data = true;
         let mut vals = [0.0f64; 3];
-        if fields.len() > 3 || fields.len() < 2 {
+        if fields.len() > 3 || fields.is_empty() {
             return Err(err(
                 lineno,
                 None,
                 format!(
-                    "{} fields; a sample is x,y,z (3 fields), theta,phi or x,y (2 fields)",
+                    "{} fields; a sample is x,y,z (3 fields), theta,phi or x,y (2 fields), \
+                     or x (1 field)",
                     fields.len()
                 ),
             ));
@@ -120,8 +227,8 @@ pub fn parse_samples(
             }
             vals[c] = v;
         }
-        match width {
-            None => width = Some(fields.len()),
+        match st.width {
+            None => st.width = Some(fields.len()),
             Some(w) if w != fields.len() => {
                 return Err(err(
                     lineno,
@@ -131,28 +238,44 @@ pub fn parse_samples(
             }
             _ => {}
         }
-        if cols == Columns::Auto {
-            cols = match (fields.len(), domain) {
+        if st.cols == Columns::Auto {
+            st.cols = match (fields.len(), domain) {
                 (3, _) => Columns::Xyz,
-                (2, Domain::Disk) => Columns::Xy,
                 (2, Domain::Sphere { .. }) => Columns::ThetaPhi,
-                (2, Domain::Triangle { .. }) => {
-                    return Err(err(lineno, None, "a triangle needs x,y,z samples".into()));
+                (2, d) if d.planar() => Columns::Xy,
+                (2, _) => {
+                    return Err(err(
+                        lineno,
+                        None,
+                        format!(
+                            "x,y samples need a domain in the plane z = 0, not the {}",
+                            domain.describe()
+                        ),
+                    ));
                 }
-                _ => unreachable!("2 or 3 fields"),
+                _ => Columns::X,
             };
         }
-        let need = if cols == Columns::Xyz { 3 } else { 2 };
+        let need = match st.cols {
+            Columns::Xyz => 3,
+            Columns::X => 1,
+            _ => 2,
+        };
         if fields.len() != need {
             return Err(err(
                 lineno,
                 None,
-                format!("{} fields, but {cols:?} columns need {need}", fields.len()),
+                format!(
+                    "{} fields, but {:?} columns need {need}",
+                    fields.len(),
+                    st.cols
+                ),
             ));
         }
-        let mut p = match cols {
+        let mut p = match st.cols {
             Columns::Xyz => vals,
             Columns::Xy => [vals[0], vals[1], 0.0],
+            Columns::X => [vals[0], 0.0, 0.0],
             Columns::ThetaPhi => {
                 let (st, ct) = vals[0].sin_cos();
                 let (sp, cp) = vals[1].sin_cos();
@@ -160,12 +283,22 @@ pub fn parse_samples(
             }
             Columns::Auto => unreachable!("resolved above"),
         };
-        if cols == Columns::Xy && !matches!(domain, Domain::Disk) {
+        if st.cols == Columns::Xy && !domain.planar() {
             return Err(err(
                 lineno,
                 None,
                 format!(
-                    "x,y samples need a disk pdf, not one on the {}",
+                    "x,y samples need a pdf on a domain in the plane z = 0, not one on the {}",
+                    domain.describe()
+                ),
+            ));
+        }
+        if st.cols == Columns::X && *domain != Domain::Interval {
+            return Err(err(
+                lineno,
+                None,
+                format!(
+                    "one-number samples need a pdf on the interval, not one on the {}",
                     domain.describe()
                 ),
             ));
@@ -188,6 +321,217 @@ pub fn parse_samples(
         }
         points.push(p);
     }
+    Ok(())
+}
+
+/// Read and parse a sample file: NumPy `.npy` (by its magic bytes), raw little-endian
+/// `f32`/`f64` (by the extension `.f32`/`.f64`), else text.
+pub fn read_samples(
+    path: &std::path::Path,
+    domain: &Domain,
+    columns: Columns,
+) -> Result<Vec<Point>> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| Error::io(name.clone(), e))?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if bytes.starts_with(NPY_MAGIC) {
+        let (width, f32s, data) = npy_header(&bytes, &name)?;
+        return binary_samples(data, f32s, Some(width), &name, domain, columns);
+    }
+    match ext {
+        "f32" => binary_samples(&bytes, true, None, &name, domain, columns),
+        "f64" => binary_samples(&bytes, false, None, &name, domain, columns),
+        _ => {
+            let text = String::from_utf8(bytes).map_err(|e| {
+                Error::stream(
+                    name.clone(),
+                    format!(
+                        "not UTF-8 text (byte {}): binary samples need a .npy file or the \
+                         extension .f32/.f64",
+                        e.utf8_error().valid_up_to()
+                    ),
+                )
+            })?;
+            parse_samples(&text, &name, domain, columns)
+        }
+    }
+}
+
+/// The magic bytes of a NumPy `.npy` file.
+const NPY_MAGIC: &[u8] = b"\x93NUMPY";
+
+/// The row width, element type (`true`: f32) and data of a `.npy` file (format versions 1–3,
+/// C order, dtype `<f4` or `<f8`, shape (n,) or (n, k)). The header is the Python dict
+/// literal NumPy writes (`{'descr': '<f8', 'fortran_order': False, 'shape': (n, 3), }`),
+/// read by its three keys.
+fn npy_header<'a>(bytes: &'a [u8], source: &str) -> Result<(usize, bool, &'a [u8])> {
+    let bad = |why: String| Error::stream(source, format!("not a supported .npy file: {why}"));
+    let major = *bytes.get(6).ok_or_else(|| bad("truncated".into()))?;
+    let (len, start) = match major {
+        1 => (
+            u16::from_le_bytes([
+                bytes.get(8).copied().unwrap_or(0),
+                bytes.get(9).copied().unwrap_or(0),
+            ]) as usize,
+            10,
+        ),
+        2 | 3 => {
+            let b = bytes.get(8..12).ok_or_else(|| bad("truncated".into()))?;
+            (u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize, 12)
+        }
+        v => return Err(bad(format!("format version {v}"))),
+    };
+    let header = bytes
+        .get(start..start + len)
+        .ok_or_else(|| bad("truncated header".into()))?;
+    let header = std::str::from_utf8(header).map_err(|_| bad("header is not text".into()))?;
+    let value = |key: &str| -> Option<&str> {
+        let i = header.find(&format!("'{key}'"))? + key.len() + 2;
+        let rest = header[i..].trim_start().strip_prefix(':')?.trim_start();
+        Some(rest)
+    };
+    let descr = value("descr").ok_or_else(|| bad("no 'descr'".into()))?;
+    let f32s = if descr.starts_with("'<f4'") {
+        true
+    } else if descr.starts_with("'<f8'") {
+        false
+    } else {
+        let d: String = descr.chars().take_while(|c| *c != ',').collect();
+        return Err(bad(format!("dtype {d}; samples must be '<f4' or '<f8'")));
+    };
+    if !value("fortran_order").is_some_and(|v| v.starts_with("False")) {
+        return Err(bad(
+            "Fortran order (write it with np.ascontiguousarray)".into()
+        ));
+    }
+    let shape = value("shape").ok_or_else(|| bad("no 'shape'".into()))?;
+    let inner = shape
+        .strip_prefix('(')
+        .and_then(|s| s.split(')').next())
+        .ok_or_else(|| bad(format!("shape {shape}")))?;
+    let dims: Vec<usize> = inner
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse().map_err(|_| bad(format!("shape ({inner})"))))
+        .collect::<Result<_>>()?;
+    let width = match dims.as_slice() {
+        [_] => 1,
+        [_, k] => *k,
+        _ => return Err(bad(format!("shape ({inner}); samples are (n,) or (n, k)"))),
+    };
+    let rows = dims[0];
+    let size = if f32s { 4 } else { 8 };
+    let data = &bytes[start + len..];
+    if data.len() != rows * width * size {
+        return Err(bad(format!(
+            "{} data bytes for shape ({inner}), expected {}",
+            data.len(),
+            rows * width * size
+        )));
+    }
+    Ok((width, f32s, data))
+}
+
+/// Points from binary rows of `width` numbers (`None`: from `columns`, or from the domain:
+/// 3 on spheres and triangles off the plane z = 0, 2 on planar domains, 1 on the interval).
+/// The same checks as text (finite values, on the manifold, directions renormalized),
+/// errors naming the row.
+fn binary_samples(
+    data: &[u8],
+    f32s: bool,
+    width: Option<usize>,
+    source: &str,
+    domain: &Domain,
+    columns: Columns,
+) -> Result<Vec<Point>> {
+    let size = if f32s { 4 } else { 8 };
+    let cols = match (columns, width) {
+        (Columns::Auto, Some(3)) => Columns::Xyz,
+        (Columns::Auto, Some(2)) if matches!(domain, Domain::Sphere { .. }) => Columns::ThetaPhi,
+        (Columns::Auto, Some(2)) => Columns::Xy,
+        (Columns::Auto, Some(1)) => Columns::X,
+        (Columns::Auto, None) if matches!(domain, Domain::Interval) => Columns::X,
+        (Columns::Auto, None) if domain.planar() => Columns::Xy,
+        (Columns::Auto, None) => Columns::Xyz,
+        (c, _) => c,
+    };
+    let need = match cols {
+        Columns::Xyz => 3,
+        Columns::X => 1,
+        _ => 2,
+    };
+    if let Some(w) = width
+        && w != need
+    {
+        return Err(Error::stream(
+            source,
+            format!("{w} numbers a row, but {cols:?} columns need {need}"),
+        ));
+    }
+    let row = need * size;
+    if !data.len().is_multiple_of(row) {
+        return Err(Error::stream(
+            source,
+            format!(
+                "{} bytes is not a whole number of {need}-number rows of {size}-byte floats",
+                data.len()
+            ),
+        ));
+    }
+    let read = |b: &[u8]| -> f64 {
+        if f32s {
+            f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        } else {
+            f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
+        }
+    };
+    let mut points = Vec::with_capacity(data.len() / row);
+    for (r, chunk) in data.chunks_exact(row).enumerate() {
+        let mut v = [0.0f64; 3];
+        for (k, b) in chunk.chunks_exact(size).enumerate() {
+            v[k] = read(b);
+            if !v[k].is_finite() {
+                return Err(Error::stream(
+                    source,
+                    format!(
+                        "row {}, column {}: value {} is not finite",
+                        r + 1,
+                        k + 1,
+                        v[k]
+                    ),
+                ));
+            }
+        }
+        let mut p = match cols {
+            Columns::Xyz => v,
+            Columns::Xy => [v[0], v[1], 0.0],
+            Columns::X => [v[0], 0.0, 0.0],
+            Columns::ThetaPhi => {
+                let (st, ct) = v[0].sin_cos();
+                let (sp, cp) = v[1].sin_cos();
+                [st * cp, st * sp, ct]
+            }
+            Columns::Auto => unreachable!("resolved above"),
+        };
+        let dist = domain.manifold_distance(&p);
+        if dist > MANIFOLD_TOLERANCE {
+            return Err(Error::stream(
+                source,
+                format!(
+                    "row {}: the point {p:?} is not on the {} (off by {dist:.3e}; tolerance \
+                     {MANIFOLD_TOLERANCE:e})",
+                    r + 1,
+                    domain.describe()
+                ),
+            ));
+        }
+        if let Domain::Sphere { .. } = domain {
+            let len = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            p = [p[0] / len, p[1] / len, p[2] / len];
+        }
+        points.push(p);
+    }
     if (points.len() as u64) < super::chi2::MIN_SAMPLES {
         return Err(Error::stream(
             source,
@@ -199,15 +543,4 @@ pub fn parse_samples(
         ));
     }
     Ok(points)
-}
-
-/// Read and parse a sample file.
-pub fn read_samples(
-    path: &std::path::Path,
-    domain: &Domain,
-    columns: Columns,
-) -> Result<Vec<Point>> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(name.clone(), e))?;
-    parse_samples(&text, &name, domain, columns)
 }
