@@ -38,7 +38,7 @@ pub const DEFAULT_DIMS_CAMERA: u64 = 6;
 pub const DEFAULT_DIMS_PER_BOUNCE: u64 = 7;
 
 /// Russian roulette settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RussianRoulette {
     /// Whether paths are terminated at random.
@@ -49,7 +49,7 @@ pub struct RussianRoulette {
 }
 
 /// How random numbers are assigned to pixels and dimensions.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum Streams {
     /// `"global"` (one sequence for the whole frame) or `"per-pixel"` (a stream per pixel,
@@ -63,7 +63,7 @@ pub enum Streams {
 }
 
 /// A scene profile.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Its name.
@@ -200,7 +200,7 @@ impl Scene {
 }
 
 /// A requirement of the scene on the generator, judged from what is known without sampling.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Requirement {
     /// What is required.
     pub name: String,
@@ -211,7 +211,7 @@ pub struct Requirement {
 }
 
 /// A planned check, as `id:key=value,…`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct PlannedCheck {
     /// The check spec.
     pub check: String,
@@ -220,7 +220,7 @@ pub struct PlannedCheck {
 }
 
 /// A check left out, with the reason.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SkippedCheck {
     /// The check id (or id and sampler).
     pub check: String,
@@ -229,7 +229,7 @@ pub struct SkippedCheck {
 }
 
 /// What a scene needs checked.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Plan {
     /// The scene.
     pub scene: Scene,

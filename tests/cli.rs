@@ -189,6 +189,7 @@ fn default_job_writes_a_report_and_exits_zero() {
         names,
         [
             "smoke-minstd-randu-mt19937.csv",
+            "smoke-minstd-randu-mt19937.html",
             "smoke-minstd-randu-mt19937.json",
             "smoke-minstd-randu-mt19937.svg"
         ]
@@ -856,4 +857,41 @@ fn mt19937_fails_linear_complexity_from_the_bits_list_and_the_profiles_state() {
     ] {
         assert!(toml.contains("39 907") && !toml.contains("39 874"));
     }
+}
+
+#[test]
+fn help_completions_and_man_page() {
+    let help = crate::common::bin().arg("--help").output().unwrap();
+    let text = String::from_utf8_lossy(&help.stdout);
+    assert!(
+        text.contains("With no command, `rngharness` runs the default job"),
+        "{text}"
+    );
+    for shell in ["bash", "zsh", "fish", "powershell"] {
+        let o = crate::common::bin()
+            .args(["completions", shell])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{shell}");
+        let script = String::from_utf8_lossy(&o.stdout);
+        for sub in ["compare", "lattice", "sampler"] {
+            assert!(script.contains(sub), "{shell} completion lacks `{sub}`");
+        }
+    }
+    let o = crate::common::bin()
+        .args(["completions", "tcsh"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "an unknown shell is refused");
+    let o = crate::common::bin().arg("man").output().unwrap();
+    assert!(o.status.success());
+    let man = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        man.starts_with(".ie \\n(.g .ds Aq") || man.contains(".TH rngharness 1"),
+        "{man}"
+    );
+    assert!(
+        man.contains(".SH SUBCOMMANDS") && man.contains("compare"),
+        "{man}"
+    );
 }

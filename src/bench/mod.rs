@@ -148,7 +148,7 @@ impl BenchConfig {
 }
 
 /// One (configuration, sample count) point.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Point {
     /// Paths per estimate.
     pub samples: u64,
@@ -171,7 +171,7 @@ pub struct Point {
 }
 
 /// The error each configuration reaches within a common time budget.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct EqualTime {
     /// The budget, seconds.
     pub budget_s: f64,
@@ -185,7 +185,7 @@ pub struct EqualTime {
 }
 
 /// The results of one configuration.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct ConfigResult {
     /// Generator spec (canonical).
     pub generator: String,
@@ -220,7 +220,7 @@ pub struct ConfigResult {
 }
 
 /// The bench's report; this struct is its JSON schema.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct BenchReport {
     /// Estimator name.
     pub scene: String,

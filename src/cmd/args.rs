@@ -18,12 +18,17 @@ fn count_usize(s: &str) -> Result<usize, String> {
     usize::try_from(count(s)?).map_err(|_| format!("`{s}` is too large"))
 }
 
+/// What `--help` says of a bare `rngharness` (clap's `about` shows only the first line).
+const BARE: &str = "With no command, `rngharness` runs the default job: `rngharness run`, the \
+smoke profile on MINSTD, RANDU and MT19937, writing reports/smoke-minstd-randu-mt19937.json \
+(exit 0 when the known-bad generators failed and MT19937 passed).";
+
 /// Statistical test harness for random number generators and Monte Carlo samplers.
 ///
 /// With no command, runs the default profile on the embedded default set of generators
 /// (MINSTD, RANDU, MT19937) and writes `reports/`.
 #[derive(Debug, Parser)]
-#[command(name = "rngharness", version, about, long_about = None)]
+#[command(name = "rngharness", version, about, long_about = None, after_help = BARE)]
 pub struct Cli {
     /// What to do (default: `run`).
     #[command(subcommand)]
@@ -55,6 +60,69 @@ pub enum Command {
     Dist(DistArgs),
     /// Print a table: the Kolmogorov distribution H(x) or finite-n KS critical values.
     Table(TableArgs),
+    /// Print a shell completion script on stdout (`rngharness completions bash >
+    /// ~/.local/share/bash-completion/completions/rngharness`).
+    Completions(CompletionsArgs),
+    /// Print the man page (roff) on stdout (`rngharness man > rngharness.1`).
+    Man,
+    /// Print the JSON Schema of a command's JSON documents (as committed under `schema/`).
+    Schema(SchemaArgs),
+    /// Compare two run reports check by check; exit 1 when a check that passed now fails.
+    Compare(CompareArgs),
+}
+
+/// `schema`.
+#[derive(Debug, Args)]
+pub struct SchemaArgs {
+    /// Which command's documents.
+    #[arg(value_enum)]
+    pub kind: SchemaKind,
+}
+
+/// The kinds of JSON document (the envelope's `kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemaKind {
+    /// `run` reports.
+    Run,
+    /// `sampler` reports.
+    Sampler,
+    /// `bench` reports.
+    Bench,
+    /// `plan` documents.
+    Plan,
+    /// `lattice` reports (envelope typed, body open).
+    Lattice,
+    /// `dist` values (envelope typed, body open).
+    Dist,
+    /// `table --format json` (envelope typed, body open).
+    Table,
+    /// `render` summaries (envelope typed, body open).
+    Render,
+    /// `compare` reports.
+    Compare,
+}
+
+/// `compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The earlier run's JSON report.
+    pub old: PathBuf,
+    /// The later run's JSON report.
+    pub new: PathBuf,
+    /// Write the comparison as JSON here (`-`: stdout, the text then goes to stderr).
+    #[arg(long)]
+    pub json: Option<String>,
+    /// Write the comparison as an HTML page here.
+    #[arg(long, value_name = "PATH")]
+    pub html: Option<PathBuf>,
+}
+
+/// `completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
 }
 
 /// `render`.
@@ -127,6 +195,9 @@ pub struct LatticeArgs {
     /// goes to stderr).
     #[arg(long)]
     pub json: Option<String>,
+    /// Also write the HTML page here (it is always written under --out beside the JSON).
+    #[arg(long, value_name = "PATH")]
+    pub html: Option<PathBuf>,
 }
 
 /// `dist`.
@@ -275,6 +346,12 @@ pub struct RunArgs {
     /// Write the JSON report here instead of under --out; `-` writes it to stdout only.
     #[arg(long)]
     pub json: Option<String>,
+    /// Also write the HTML page here (it is always written beside a JSON file under --out).
+    #[arg(long, value_name = "PATH")]
+    pub html: Option<PathBuf>,
+    /// Also write JUnit XML here: one test case per check, for CI test views.
+    #[arg(long, value_name = "PATH")]
+    pub junit: Option<PathBuf>,
     /// Make suspect results fail the run too.
     #[arg(long, value_enum, default_value_t)]
     pub fail_on: FailOn,
@@ -430,6 +507,9 @@ pub struct BenchArgs {
     /// Write the JSON here instead of under --out; `-` writes it to stdout only.
     #[arg(long)]
     pub json: Option<String>,
+    /// Also write the HTML page here (it is always written under --out beside the JSON).
+    #[arg(long, value_name = "PATH")]
+    pub html: Option<PathBuf>,
     /// Threads, progress and summary.
     #[command(flatten)]
     pub console: ConsoleArgs,
@@ -466,6 +546,9 @@ pub struct SamplerArgs {
     /// Write the JSON report here instead (`-`: stdout; SVGs still go to --out).
     #[arg(long)]
     pub json: Option<String>,
+    /// Also write the HTML page here (it is always written under --out beside the JSON).
+    #[arg(long, value_name = "PATH")]
+    pub html: Option<PathBuf>,
     /// Do not write SVG figures.
     #[arg(long)]
     pub no_svg: bool,

@@ -9,6 +9,66 @@ use rngharness::report::Envelope;
 use rngharness::{Error, Result};
 use std::path::PathBuf;
 
+/// The HTML page: one row per (generator, strategy) with its error slope, bias and verdict,
+/// the two plots, the summary and the command to rerun.
+fn page(r: &bench::BenchReport, envelope: &Envelope, code: u8, svgs: &[String; 2]) -> String {
+    use rngharness::outcome::Verdict;
+    use rngharness::report::html::{Page, cell, num, rerun, verdict_cell};
+    let mut page = Page::new(&format!("rngharness bench: {}", r.scene), envelope);
+    let overall = if code == 0 {
+        Verdict::Pass
+    } else {
+        Verdict::Fail
+    };
+    page.heading("Summary").verdict(
+        &overall,
+        &format!(
+            "exit status {code}: {} ({}), {} seeds, seed {}",
+            r.scene, r.scene_description, r.seeds, r.seed
+        ),
+    );
+    let opt = |x: Option<f64>, digits: usize| {
+        x.map(|v| format!("{v:.digits$}"))
+            .unwrap_or_else(|| "-".into())
+    };
+    let rows: Vec<Vec<String>> = r
+        .configs
+        .iter()
+        .map(|c| {
+            vec![
+                cell(&c.generator),
+                cell(&c.strategy),
+                c.verdict
+                    .as_ref()
+                    .map(verdict_cell)
+                    .unwrap_or_else(|| cell("-")),
+                num(&opt(c.slope, 3)),
+                num(&format!("{:.3e}", c.bias)),
+                num(&opt(c.bias_z, 2)),
+                num(&format!("{:.3e}", c.paths_per_s)),
+            ]
+        })
+        .collect();
+    page.heading("Configurations").table(
+        &[
+            "generator",
+            "strategy",
+            "verdict",
+            "RMSE slope",
+            "bias",
+            "bias z",
+            "paths/s",
+        ],
+        &rows,
+    );
+    page.pre(&bench::summary_text(r));
+    page.heading("Figures")
+        .figure("RMSE against samples", &svgs[0])
+        .figure("RMSE against time", &svgs[1]);
+    page.rerun(&rerun(&envelope.command, None));
+    page.render()
+}
+
 /// Run the `bench` command; returns the exit status (1 when a configuration's bias fails the
 /// gate of `run::policy::bench_exit`, else 0; errors exit 2 through the caller).
 pub fn command(args: &BenchArgs) -> Result<u8> {
@@ -49,17 +109,24 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
         pool.install(|| bench::run(&cfg, &NoBenchProgress))?
     };
     let code = rngharness::run::policy::bench_exit(&mut report);
-    let json = Envelope::new("bench").wrap(&report).to_json();
+    let envelope = Envelope::new("bench");
+    let json = envelope.wrap(&report).to_json();
     let base = args.out.join(format!("bench-{}", scene.name()));
     let path = |ext: &str| PathBuf::from(format!("{}{ext}", base.display()));
     let target = Target::resolve(args.json.as_deref(), &args.out, || {
         format!("bench-{}", scene.name())
     });
+    let (by_n, by_t) = bench::to_svg(&report)?;
+    let mut pages: Vec<PathBuf> = args.html.clone().into_iter().collect();
     if target != Target::Stdout {
         output::file(&path(".csv"), bench::to_csv(&report)?.as_bytes())?;
-        let (by_n, by_t) = bench::to_svg(&report)?;
         output::file(&path("-samples.svg"), by_n.as_bytes())?;
         output::file(&path("-time.svg"), by_t.as_bytes())?;
+        pages.push(path(".html"));
+    }
+    let html = page(&report, &envelope, code, &[by_n, by_t]);
+    for p in pages {
+        output::file(&p, html.as_bytes())?;
     }
     target.write(&json)?;
     if !args.console.quiet {

@@ -84,6 +84,63 @@ pub fn parse_dims(text: &str) -> Result<usize> {
     Ok(v)
 }
 
+/// The HTML page: one row per generator (verdict, M_T = min S_t), the spectral tables as
+/// text, every picture, and the command to rerun.
+fn page(
+    envelope: &Envelope,
+    entries: &[serde_json::Value],
+    text: &str,
+    files: &[(std::path::PathBuf, String)],
+) -> String {
+    use rngharness::report::html::{Page, cell, num, rerun, verdict_cell};
+    let mut page = Page::new("rngharness lattice: the spectral test", envelope);
+    let rows: Vec<Vec<String>> = entries
+        .iter()
+        .map(|e| {
+            let verdict: Verdict =
+                serde_json::from_value(e["verdict"].clone()).unwrap_or(Verdict::Info);
+            let min_s = e["spectral"]["min_s"]
+                .as_f64()
+                .map(|s| format!("{s:.4}"))
+                .unwrap_or_else(|| "-".into());
+            let notes = e["notes"]
+                .as_array()
+                .map(|n| {
+                    n.iter()
+                        .filter_map(|x| x.as_str())
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                })
+                .unwrap_or_default();
+            let why = match &verdict {
+                Verdict::Skipped { reason } => reason.clone(),
+                _ => notes,
+            };
+            vec![
+                cell(e["spec"].as_str().unwrap_or("-")),
+                verdict_cell(&verdict),
+                num(&min_s),
+                cell(&why),
+            ]
+        })
+        .collect();
+    page.heading("Generators")
+        .table(&["generator", "verdict", "min S_t", "notes"], &rows);
+    page.heading("Spectral tables").pre(text);
+    if !files.is_empty() {
+        page.heading("Pictures");
+        for (p, svg) in files {
+            let name = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            page.figure(&name, svg);
+        }
+    }
+    page.rerun(&rerun(&envelope.command, None));
+    page.render()
+}
+
 /// `rngharness lattice …`; returns the exit status.
 pub fn command(args: &LatticeArgs) -> Result<u8> {
     use serde_json::json;
@@ -189,16 +246,26 @@ pub fn command(args: &LatticeArgs) -> Result<u8> {
         "lag": args.lag,
         "generators": entries,
     });
-    let json_text = Envelope::new("lattice").wrap(&doc).to_json();
+    let envelope = Envelope::new("lattice");
+    let json_text = envelope.wrap(&doc).to_json();
     for (p, svg) in &files {
         output::file(p, svg.as_bytes())?;
     }
-    let target = Target::resolve(args.json.as_deref(), &args.out, || {
+    let stem = {
         let names: Vec<String> = specs.iter().map(|s| s.canonical()).collect();
         let mut parts = vec!["lattice"];
         parts.extend(names.iter().map(String::as_str));
         output::stem(&parts)
-    });
+    };
+    let target = Target::resolve(args.json.as_deref(), &args.out, || stem.clone());
+    let html = page(&envelope, &entries, &text, &files);
+    let mut pages: Vec<std::path::PathBuf> = args.html.clone().into_iter().collect();
+    if target != Target::Stdout {
+        pages.push(args.out.join(format!("{stem}.html")));
+    }
+    for p in pages {
+        output::file(&p, html.as_bytes())?;
+    }
     if target != Target::Stdout {
         target.write(&json_text)?;
     }

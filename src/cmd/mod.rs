@@ -4,6 +4,7 @@
 
 pub mod args;
 mod bench;
+mod compare;
 mod dist;
 mod lattice;
 mod list;
@@ -13,6 +14,8 @@ mod progress;
 mod render;
 mod run;
 mod sampler;
+mod schema;
+mod shell;
 mod words;
 
 use args::{Cli, Command};
@@ -40,6 +43,10 @@ pub fn main() -> u8 {
         Command::Lattice(args) => lattice::command(&args),
         Command::Dist(args) => dist::dist_command(&args),
         Command::Table(args) => dist::table_command(&args),
+        Command::Completions(args) => shell::completions(&args),
+        Command::Man => shell::man(),
+        Command::Schema(args) => schema::command(&args),
+        Command::Compare(args) => compare::command(&args),
     };
     match result {
         Ok(code) => code,

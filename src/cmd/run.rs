@@ -77,6 +77,10 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         envelope: envelope.clone(),
         target: target.clone(),
         regular: target.is_regular_file(),
+        extra: [(Format::Html, &args.html), (Format::Junit, &args.junit)]
+            .into_iter()
+            .filter_map(|(f, p)| p.clone().map(|p| (f, p)))
+            .collect(),
         interrupting: AtomicBool::new(false),
     });
     catch_interrupts(&writer)?;
@@ -142,6 +146,8 @@ struct Writer {
     /// The target is (or leads to) a regular file: partial reports and side files are
     /// written; a device or FIFO gets the final document only.
     regular: bool,
+    /// `--html` and `--junit`: formats written at the end to the paths the user named.
+    extra: Vec<(Format, std::path::PathBuf)>,
     /// A signal arrived: the interrupt thread owns the exit.
     interrupting: AtomicBool,
 }
@@ -163,6 +169,11 @@ impl Writer {
                 }
             }
             output::file(p, json.as_bytes())?;
+        }
+        for (f, p) in &self.extra {
+            if let Some(text) = f.render(report, &self.envelope) {
+                output::file(p, text.as_bytes())?;
+            }
         }
         Ok(json)
     }

@@ -19,7 +19,7 @@ use serde::Serialize;
 use std::io::Write;
 
 /// The body of a sampler run's JSON document (inside the envelope, kind `sampler`).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, schemars::JsonSchema)]
 pub struct SamplerReport {
     /// The verdict (worst of the tests).
     pub verdict: Verdict,
@@ -116,6 +116,86 @@ fn emit_pit(args: &SamplerArgs, name: &str, seed: u64) -> Result<u8> {
     }
 }
 
+/// The HTML page of a sampler run: the verdict, one row per test (the combined KS, each
+/// marginal's KS, the chi-square), the figures and the command to rerun.
+fn page(report: &SamplerReport, envelope: &Envelope, svgs: &[(&str, String)]) -> String {
+    use rngharness::report::html::{Page, cell, num, rerun, tails, verdict_cell};
+    let r = &report.run;
+    let mut page = Page::new(&format!("rngharness sampler: {}", r.sampler), envelope);
+    page.heading("Summary").verdict(
+        &report.verdict,
+        &format!(
+            "exit status {}: {} (pdf with respect to {} on {}), n = {} points from {}",
+            report.exit_code, r.sampler, r.measure, r.domain, r.n, r.source
+        ),
+    );
+    let row = |test: &str, v: Option<&Verdict>, p: &rngharness::stats::PValue, stat: String| {
+        let (upper, lower) = tails(p);
+        vec![
+            cell(test),
+            v.map(verdict_cell).unwrap_or_else(|| cell("-")),
+            num(&upper),
+            num(&lower),
+            cell(&stat),
+        ]
+    };
+    let mut rows = Vec::new();
+    if let Some(k) = &r.ks {
+        rows.push(row(
+            "KS, marginals combined",
+            r.ks_verdict.as_ref(),
+            &k.p_value,
+            format!("{} marginals", k.marginals.len()),
+        ));
+        for m in &k.marginals {
+            rows.push(row(
+                &format!("KS marginal {} ({})", m.name, m.cdf),
+                None,
+                &m.p_value,
+                format!("D_n = {:.3e}, √n·D_n = {:.4}", m.d, m.sqrt_n_d),
+            ));
+        }
+    }
+    if let Some(c) = &r.chi2 {
+        rows.push(row(
+            "chi-square on the domain",
+            r.chi2_verdict.as_ref(),
+            &c.p_value,
+            format!(
+                "chi2 = {}, df = {}, {}×{} cells",
+                c.statistic.map(|x| format!("{x:.3}")).unwrap_or("-".into()),
+                c.df,
+                c.cells.0,
+                c.cells.1
+            ),
+        ));
+    }
+    page.heading("Tests").table(
+        &[
+            "test",
+            "verdict",
+            "p (upper tail)",
+            "1 − p (lower tail)",
+            "statistic",
+        ],
+        &rows,
+    );
+    page.pre(&r.summary());
+    if !svgs.is_empty() {
+        page.heading("Figures");
+        for (suffix, svg) in svgs {
+            let what = if *suffix == "ks" {
+                "the marginals' empirical CDFs in PIT space (KS)"
+            } else {
+                "observed against expected counts on the domain (chi-square)"
+            };
+            page.figure(&format!("{}: {what}", r.sampler), svg);
+        }
+    }
+    page.rerun(&rerun(&envelope.command, None));
+    page.render()
+}
+
 /// Run the `sampler` command; returns the exit status.
 pub fn command(args: &SamplerArgs) -> Result<u8> {
     if args.list {
@@ -172,15 +252,17 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
         ),
     };
     let mut figures = Vec::new();
+    let mut svgs = Vec::new();
+    if let Some(k) = &run.ks {
+        svgs.push(("ks", plots::ks_svg(k, sampler.as_ref())?));
+    }
+    if let Some(c) = &run.chi2 {
+        let axes = plots::chart_axes(&sampler.domain());
+        svgs.push(("chi2", plots::chi2_svg(c, &sampler.name(), axes)?));
+    }
     if !args.no_svg {
-        if let Some(k) = &run.ks {
-            let p = args.out.join(format!("{stem}-ks.svg"));
-            output::file(&p, plots::ks_svg(k, sampler.as_ref())?.as_bytes())?;
-            figures.push(p.display().to_string());
-        }
-        if let Some(c) = &run.chi2 {
-            let p = args.out.join(format!("{stem}-chi2.svg"));
-            let svg = plots::chi2_svg(c, &sampler.name(), plots::chart_axes(&sampler.domain()))?;
+        for (suffix, svg) in &svgs {
+            let p = args.out.join(format!("{stem}-{suffix}.svg"));
             output::file(&p, svg.as_bytes())?;
             figures.push(p.display().to_string());
         }
@@ -194,7 +276,16 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
         figures,
     };
     let target = Target::resolve(args.json.as_deref(), &args.out, || stem.clone());
-    target.write(&Envelope::new("sampler").wrap(&report).to_json())?;
+    let envelope = Envelope::new("sampler");
+    let html = page(&report, &envelope, &svgs);
+    let mut pages = args.html.clone().into_iter().collect::<Vec<_>>();
+    if target != Target::Stdout {
+        pages.push(args.out.join(format!("{stem}.html")));
+    }
+    for p in pages {
+        output::file(&p, html.as_bytes())?;
+    }
+    target.write(&envelope.wrap(&report).to_json())?;
     if let (None, Some(p)) = (&args.json, target.path())
         && !args.quiet
     {

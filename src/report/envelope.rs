@@ -12,7 +12,7 @@ use serde::Serialize;
 pub const SCHEMA_VERSION: u32 = 2;
 
 /// Name and version of the tool that wrote a report.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Tool {
     /// `rngharness`.
     pub name: String,
@@ -30,7 +30,7 @@ impl Default for Tool {
 }
 
 /// What every document carries before its body.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Envelope {
     /// See [`SCHEMA_VERSION`].
     pub schema_version: u32,
@@ -72,7 +72,7 @@ impl Envelope {
 }
 
 /// An envelope and a body, serialized as one flat JSON object (envelope fields first).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, schemars::JsonSchema)]
 pub struct Document<'a, T: Serialize> {
     #[serde(flatten)]
     envelope: &'a Envelope,

@@ -4,13 +4,17 @@
 //!
 //! The formats a run is written in are the rows of [`Format`].
 
+pub mod compare;
 pub mod console;
 pub mod csv;
 pub mod envelope;
 pub mod format;
+pub mod html;
 pub mod json;
+pub mod junit;
 pub mod model;
 pub mod plots;
+pub mod schema;
 pub mod svg;
 
 pub use envelope::{Document, Envelope, SCHEMA_VERSION, Tool};

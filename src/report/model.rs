@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// One check's result.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct CheckReport {
     /// The check's id.
     pub id: String,
@@ -33,7 +33,7 @@ pub struct CheckReport {
 }
 
 /// One fresh-seed replication of a suspect check.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Replication {
     /// The derived seed used.
     pub seed: u64,
@@ -44,7 +44,7 @@ pub struct Replication {
 }
 
 /// All checks of one generator.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct GeneratorReport {
     /// The canonical spec.
     pub spec: String,
@@ -68,7 +68,7 @@ pub struct GeneratorReport {
 }
 
 /// Counts of verdicts and the exit status they imply.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Summary {
     /// Checks in the report.
     pub checks: usize,
@@ -93,7 +93,7 @@ pub struct Summary {
 }
 
 /// How p-values are adjusted across a run's family of checks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Correction {
     /// Holm's step-down: valid under any dependence between the checks.
@@ -118,7 +118,7 @@ impl Correction {
 /// Family-wise gating: with `--alpha A`, every p-valued check is judged on its p-value
 /// adjusted across the run (Holm by default, or Šidák), failing when the adjusted smaller tail
 /// is below A/2 — so the chance that a run of good generators fails anywhere is at most A.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FamilyGate {
     /// `holm` or `sidak`.
     pub correction: Correction,
@@ -129,7 +129,7 @@ pub struct FamilyGate {
 }
 
 /// The result of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Report {
     /// True while the run is still going (or if it died): the report is incomplete.
     pub partial: bool,

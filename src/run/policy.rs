@@ -168,6 +168,12 @@ pub fn sampler_exit(v: &Verdict) -> u8 {
     }
 }
 
+/// `compare`: 1 when a check that passed in the old report fails in the new one (a
+/// regression), else 0; other changes of verdict are reported, not gated.
+pub fn compare_exit(c: &crate::report::compare::Comparison) -> u8 {
+    u8::from(c.counts.regressions > 0)
+}
+
 /// `lattice`: 1 when any LCG's spectral test failed, else 0.
 pub fn lattice_exit(verdicts: &[Verdict]) -> u8 {
     u8::from(verdicts.contains(&Verdict::Fail))

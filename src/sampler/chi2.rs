@@ -327,7 +327,7 @@ impl Histogram {
 }
 
 /// What the chi-square found.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Chi2Result {
     /// Sample size.
     pub n: u64,

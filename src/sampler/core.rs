@@ -25,7 +25,7 @@ impl MarginalInfo {
 }
 
 /// Whether a built-in is a correct warp or a deliberately wrong control.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Kind {
     /// A correct warp: its samples follow its pdf.

@@ -46,7 +46,7 @@ use serde::Serialize;
 const PLOT_POINTS: usize = 400;
 
 /// The KS test of one marginal.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct MarginalKs {
     /// The variable.
     pub name: String,
@@ -80,7 +80,7 @@ pub struct EcdfPlot {
 }
 
 /// The KS test of all marginals of a sampler.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct KsResult {
     /// One entry per marginal.
     pub marginals: Vec<MarginalKs>,

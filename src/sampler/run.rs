@@ -156,7 +156,7 @@ pub fn stream_points(
 }
 
 /// The result of testing a sampler (built-in, external samples or a user's warp).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct SamplerRun {
     /// The sampler (or the claimed pdf, for external samples).
     pub sampler: String,

@@ -208,12 +208,19 @@ pub fn holm(ps: &[PValue]) -> Vec<PValue> {
     out
 }
 
-#[derive(Serialize, Deserialize)]
+/// A p-value as JSON: the upper tail p as a number (0 when it underflows) and both tails'
+/// base-10 logs, which keep their full range.
+#[derive(Serialize, Deserialize, schemars::JsonSchema)]
+#[schemars(rename = "PValue")]
 struct PValueJson {
+    /// The upper tail P(T ≥ t) (0 when it is below the smallest double).
     p: f64,
+    /// log10 p (absent or null when p = 0 exactly).
     log10_p: Option<f64>,
+    /// log10(1 − p) of a continuous statistic.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     log10_one_minus_p: Option<f64>,
+    /// log10 P(K ≤ k) of a discrete statistic (its lower tail, atom included).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     log10_p_lower: Option<f64>,
 }
@@ -235,6 +242,16 @@ impl Serialize for PValue {
     }
 }
 
+/// The JSON Schema of a p-value is that of its serialized form.
+impl schemars::JsonSchema for PValue {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "PValue".into()
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        PValueJson::json_schema(generator)
+    }
+}
+
 impl<'de> Deserialize<'de> for PValue {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let j = PValueJson::deserialize(d)?;
@@ -252,7 +269,7 @@ impl<'de> Deserialize<'de> for PValue {
 }
 
 /// Where a p-value falls.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Band {
     /// Inside [suspect, 1 − suspect].
@@ -264,7 +281,7 @@ pub enum Band {
 }
 
 /// Verdict thresholds, applied symmetrically to both tails (TestU01's anchors by default).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Bands {
     /// p below this (or above 1 − this) is suspect; default 1e-3.
     pub suspect: f64,

@@ -1,0 +1,34 @@
+//! `rngharness schema KIND`: the JSON Schema of the documents `KIND` writes, generated from
+//! the serialized types ([`rngharness::report::schema`]); `schema/KIND.schema.json` is this
+//! output, committed (a test fails when it is stale).
+
+use super::args::{SchemaArgs, SchemaKind};
+use super::output;
+use super::sampler::SamplerReport;
+use rngharness::Result;
+use rngharness::report::schema::document;
+use std::collections::BTreeMap;
+
+/// A body the schema does not describe field by field yet: any JSON object.
+type Open = BTreeMap<String, serde_json::Value>;
+
+/// The schema text of one kind of document.
+pub fn text(kind: SchemaKind) -> String {
+    match kind {
+        SchemaKind::Run => document::<rngharness::report::Report>("run"),
+        SchemaKind::Sampler => document::<SamplerReport>("sampler"),
+        SchemaKind::Bench => document::<rngharness::bench::BenchReport>("bench"),
+        SchemaKind::Plan => document::<rngharness::scene::Plan>("plan"),
+        SchemaKind::Lattice => document::<Open>("lattice"),
+        SchemaKind::Dist => document::<Open>("dist"),
+        SchemaKind::Table => document::<Open>("table"),
+        SchemaKind::Render => document::<Open>("render"),
+        SchemaKind::Compare => document::<rngharness::report::compare::Comparison>("compare"),
+    }
+}
+
+/// `rngharness schema KIND`: the schema on stdout.
+pub fn command(args: &SchemaArgs) -> Result<u8> {
+    output::stdout(&text(args.kind))?;
+    Ok(0)
+}

@@ -1,0 +1,192 @@
+//! `schema/*.schema.json` are current (what `rngharness schema KIND` generates from the
+//! serialized types), and every kind of JSON document the tool writes validates against its
+//! schema: the committed examples, and fresh documents of every command and of the report's
+//! variants (a scene's plan, family-wise gating, replications, a check not run, partial
+//! fields), checked with the `jsonschema` crate.
+
+use crate::common::{bin, root, run_in, stderr};
+use serde_json::Value;
+use std::path::Path;
+
+const KINDS: [&str; 9] = [
+    "run", "sampler", "bench", "plan", "lattice", "dist", "table", "render", "compare",
+];
+
+fn committed(kind: &str) -> Value {
+    let p = root().join(format!("schema/{kind}.schema.json"));
+    serde_json::from_slice(&std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
+        .unwrap()
+}
+
+#[test]
+fn committed_schemas_are_current() {
+    for kind in KINDS {
+        let o = bin().args(["schema", kind]).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let path = root().join(format!("schema/{kind}.schema.json"));
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            on_disk == String::from_utf8_lossy(&o.stdout),
+            "{} is stale: regenerate it with `rngharness schema {kind} > schema/{kind}.schema.json`",
+            path.display()
+        );
+    }
+}
+
+/// Validate `doc` against the schema of its own `kind`; the errors, if any.
+fn errors(doc: &Value) -> Vec<String> {
+    let kind = doc["kind"].as_str().expect("every document has a kind");
+    let schema = committed(kind);
+    let v = jsonschema::validator_for(&schema).expect("the schema compiles");
+    v.iter_errors(doc)
+        .map(|e| format!("{} at {}", e, e.instance_path()))
+        .collect()
+}
+
+fn assert_valid(doc: &Value, what: &str) {
+    let e = errors(doc);
+    assert!(e.is_empty(), "{what}: {e:#?}");
+}
+
+fn json_of(dir: &Path, args: &[&str]) -> Value {
+    let o = run_in(dir, args);
+    assert!(
+        o.status.code().is_some_and(|c| c < 2),
+        "{args:?}: {}",
+        stderr(&o)
+    );
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"))
+}
+
+#[test]
+fn every_document_validates() {
+    // The committed examples.
+    let examples = root().join("reports/examples");
+    for e in std::fs::read_dir(&examples).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "json") {
+            let doc: Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
+            assert_valid(&doc, &p.display().to_string());
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("w.bin"), [7u8; 12]).unwrap();
+    let runs: Vec<Vec<&str>> = vec![
+        vec!["run", "--json", "-", "-q"],
+        vec!["run", "--scene", "tiny", "--json", "-", "-q"],
+        vec![
+            "run", "pcg32", "minstd", "--alpha", "0.01", "--json", "-", "-q",
+        ],
+        vec![
+            "run",
+            "minstd",
+            "--replicate",
+            "2",
+            "--check",
+            "period",
+            "--check",
+            "collision",
+            "--json",
+            "-",
+            "-q",
+        ],
+        vec![
+            "run",
+            "file:w.bin,u32le",
+            "--check",
+            "ks-uniform",
+            "--check",
+            "cycle",
+            "--json",
+            "-",
+            "-q",
+        ],
+        vec![
+            "sampler",
+            "cosine-hemisphere",
+            "--n",
+            "5000",
+            "--json",
+            "-",
+            "-q",
+        ],
+        vec![
+            "sampler",
+            "control-uniform-as-cosine",
+            "--n",
+            "5000",
+            "--ks-only",
+            "--json",
+            "-",
+            "-q",
+        ],
+        vec![
+            "bench",
+            "--scene",
+            "sky",
+            "--gen",
+            "pcg32",
+            "--seeds",
+            "3",
+            "--max-samples",
+            "32",
+            "--json",
+            "-",
+            "-q",
+        ],
+        vec!["plan", "--scene", "fullhd-64spp", "--json", "-"],
+        vec![
+            "lattice", "minstd", "pcg32", "--plot", "none", "--json", "-",
+        ],
+        vec!["dist", "ks", "--n", "100", "--d", "0.1"],
+        vec!["dist", "poisson", "--lambda", "3", "--k", "9"],
+        vec!["table", "kolmogorov", "--format", "json"],
+    ];
+    for args in &runs {
+        let o = run_in(d, args);
+        let doc: Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{args:?}: {e}: {}", stderr(&o)));
+        assert_valid(&doc, &format!("{args:?}"));
+    }
+    // compare, on two of the reports above written to files.
+    let a = json_of(
+        d,
+        &[
+            "run",
+            "pcg32",
+            "--check",
+            "period",
+            "--check",
+            "collision",
+            "--json",
+            "-",
+            "-q",
+        ],
+    );
+    std::fs::write(d.join("a.json"), a.to_string()).unwrap();
+    let c = json_of(d, &["compare", "a.json", "a.json", "--json", "-"]);
+    assert_valid(&c, "compare");
+    assert_eq!(c["counts"]["same"], 2);
+}
+
+/// The schemas catch what is wrong: a report with an unknown verdict, a missing field or a
+/// foreign kind does not validate.
+#[test]
+fn a_wrong_document_does_not_validate() {
+    let p = root().join("reports/examples/smoke-minstd-randu-mt19937.json");
+    let good: Value = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
+    assert!(errors(&good).is_empty());
+    let mut bad = good.clone();
+    bad["generators"][0]["checks"][0]["verdict"]["kind"] = "splendid".into();
+    assert!(!errors(&bad).is_empty(), "an unknown verdict validated");
+    let mut bad = good.clone();
+    bad["summary"].as_object_mut().unwrap().remove("exit_code");
+    assert!(
+        !errors(&bad).is_empty(),
+        "a summary without exit_code validated"
+    );
+    let mut bad = good;
+    bad["schema_version"] = 1.into();
+    assert!(!errors(&bad).is_empty(), "schema version 1 validated as 2");
+}
