@@ -895,3 +895,49 @@ fn help_completions_and_man_page() {
         "{man}"
     );
 }
+
+/// Off a terminal (the tests' stderr is a pipe), `run` prints one line per finished check,
+/// so a CI log shows progress; `-q` drops them and the table but keeps the report paths.
+#[test]
+fn off_a_terminal_each_finished_check_is_a_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "run",
+        "pcg32",
+        "minstd",
+        "--check",
+        "period",
+        "--check",
+        "ks-uniform:n=1000",
+    ];
+    let o = run_in(dir.path(), &args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with('[')).collect();
+    assert_eq!(lines.len(), 4, "{err}");
+    for k in 1..=4 {
+        assert!(
+            lines.iter().any(|l| l.starts_with(&format!("[{k}/4] "))),
+            "{err}"
+        );
+    }
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("pcg32 ks-uniform N=1,n=1000,r=0: pass p=")),
+        "{err}"
+    );
+    let mut quiet = args.to_vec();
+    quiet.push("-q");
+    let o = run_in(dir.path(), &quiet);
+    let err = stderr(&o);
+    assert!(!err.contains("[1/4]"), "{err}");
+    assert!(
+        err.contains("report: reports/checks-period-ks-uniform_n_1000-pcg32-minstd.json"),
+        "{err}"
+    );
+    assert!(err.contains(".html"), "{err}");
+    let mut silent = args.to_vec();
+    silent.push("--no-progress");
+    assert!(!stderr(&run_in(dir.path(), &silent)).contains("[1/4]"));
+}

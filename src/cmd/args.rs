@@ -388,10 +388,10 @@ pub struct ConsoleArgs {
     /// Worker threads (default: all cores); 1 to 4 × the cores (at least 64).
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// No progress bars even on a terminal.
+    /// No progress bars on a terminal, and no line per finished check off one.
     #[arg(long)]
     pub no_progress: bool,
-    /// Do not print the summary table.
+    /// Do not print the summary table or progress (the report paths are still printed).
     #[arg(long, short = 'q')]
     pub quiet: bool,
 }
@@ -441,6 +441,12 @@ impl ConsoleArgs {
     /// Progress bars: on a terminal, unless `--no-progress`.
     pub fn show_progress(&self) -> bool {
         !self.no_progress && std::io::IsTerminal::is_terminal(&std::io::stderr())
+    }
+
+    /// Off a terminal, one line per finished check on stderr (a CI log's progress), unless
+    /// `--no-progress` or `-q`.
+    pub fn progress_lines(&self) -> bool {
+        !self.no_progress && !self.quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr())
     }
 
     /// `--jobs`, validated (`command` names the command in the error).

@@ -125,12 +125,20 @@ pub fn command(args: &BenchArgs) -> Result<u8> {
         pages.push(path(".html"));
     }
     let html = page(&report, &envelope, code, &[by_n, by_t]);
-    for p in pages {
-        output::file(&p, html.as_bytes())?;
+    for p in &pages {
+        output::file(p, html.as_bytes())?;
     }
     target.write(&json)?;
     if !args.console.quiet {
         eprint!("{}", bench::summary_text(&report));
+    }
+    // The paths even with -q: a CI log says where the reports are.
+    for p in target
+        .path()
+        .into_iter()
+        .chain(pages.iter().map(PathBuf::as_path))
+    {
+        eprintln!("report: {}", p.display());
     }
     Ok(code)
 }

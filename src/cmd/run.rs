@@ -104,6 +104,10 @@ fn carry_out(args: &RunArgs, plan: &RunPlan, target: &Target, writer: &Writer) -
         bar: Bar::new(),
         overall: Mutex::new(None),
         show,
+        lines: args
+            .console
+            .progress_lines()
+            .then(|| Mutex::new(Lines::default())),
         writer,
         partial_error: Mutex::new(None),
     };
@@ -122,9 +126,19 @@ fn carry_out(args: &RunArgs, plan: &RunPlan, target: &Target, writer: &Writer) -
     };
     if !args.console.quiet {
         eprint!("{}", report::console::render(&report));
-        if let Some(p) = target.path() {
-            eprintln!("report: {}", p.display());
+    }
+    // The paths even with -q: a CI log says where the reports are.
+    if let Some(p) = target.path() {
+        eprintln!("report: {}", p.display());
+        if writer.regular {
+            eprintln!(
+                "report: {}",
+                p.with_extension(Format::Html.extension()).display()
+            );
         }
+    }
+    for (_, p) in &writer.extra {
+        eprintln!("report: {}", p.display());
     }
     if *target == Target::Stdout {
         output::stdout(&json)?;
@@ -247,11 +261,61 @@ fn catch_interrupts(writer: &Arc<Writer>) -> Result<()> {
     Ok(())
 }
 
+/// Off a terminal, one line per finished check: the checks already printed.
+#[derive(Default)]
+struct Lines {
+    printed: std::collections::HashSet<(usize, String, String, Option<u64>)>,
+    total: u64,
+}
+
+impl Lines {
+    /// A line for every check of `report` not printed yet: `[k/N] spec check params: verdict
+    /// p=… (seconds)`.
+    fn print_new(&mut self, report: &Report) {
+        for (i, g) in report.generators.iter().enumerate() {
+            for c in &g.checks {
+                let params = serde_json::to_string(&c.params).unwrap_or_default();
+                if !self.printed.insert((i, c.id.clone(), params, c.seed)) {
+                    continue;
+                }
+                let p = match &c.outcome.p_value {
+                    Some(p) => {
+                        let (upper, lower) = report::html::tails(p);
+                        format!(" p={upper} lower={lower}")
+                    }
+                    None => String::new(),
+                };
+                let words: Vec<String> = c
+                    .params
+                    .iter()
+                    .map(|(k, v)| format!("{k}={}", v.to_string().trim_matches('"')))
+                    .collect();
+                let words = if words.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", words.join(","))
+                };
+                eprintln!(
+                    "[{}/{}] {} {}{words}: {}{p} ({:.2}s)",
+                    self.printed.len(),
+                    self.total,
+                    g.spec,
+                    c.id,
+                    c.outcome.verdict.label(),
+                    c.seconds
+                );
+            }
+        }
+    }
+}
+
 /// The run on the console: bars on a terminal, the partial report rewritten after each check.
 struct Console<'a> {
     bar: Bar,
     overall: Mutex<Option<indicatif::ProgressBar>>,
     show: bool,
+    /// Off a terminal (unless `--no-progress` or `-q`): a line per finished check.
+    lines: Option<Mutex<Lines>>,
     writer: &'a Writer,
     partial_error: Mutex<Option<rngharness::Error>>,
 }
@@ -265,6 +329,9 @@ impl RunObserver for Console<'_> {
         }
     }
     fn begin(&self, total: u64) {
+        if let Some(l) = &self.lines {
+            l.lock().unwrap_or_else(|e| e.into_inner()).total = total;
+        }
         if !self.show {
             return;
         }
@@ -289,6 +356,11 @@ impl RunObserver for Console<'_> {
         }
     }
     fn partial(&self, report: &Report) {
+        if let Some(l) = &self.lines {
+            l.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .print_new(report);
+        }
         if let Err(e) = self.writer.partial(report) {
             let mut slot = self.partial_error.lock().unwrap_or_else(|e| e.into_inner());
             slot.get_or_insert(e);

@@ -282,13 +282,15 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
     if target != Target::Stdout {
         pages.push(args.out.join(format!("{stem}.html")));
     }
-    for p in pages {
-        output::file(&p, html.as_bytes())?;
+    for p in &pages {
+        output::file(p, html.as_bytes())?;
     }
     target.write(&envelope.wrap(&report).to_json())?;
-    if let (None, Some(p)) = (&args.json, target.path())
-        && !args.quiet
-    {
+    // The paths even with -q: a CI log says where the reports are.
+    if let (None, Some(p)) = (&args.json, target.path()) {
+        eprintln!("report: {}", p.display());
+    }
+    for p in &pages {
         eprintln!("report: {}", p.display());
     }
     if !args.quiet {
