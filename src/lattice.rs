@@ -284,5 +284,6 @@ pub fn merit_plot(reports: &[(String, SpectralReport)]) -> Result<String> {
             })
             .collect(),
         guides: Vec::new(),
+        references: Vec::new(),
     })
 }

@@ -584,14 +584,16 @@ pub fn to_svg(r: &BenchReport) -> Result<(String, String)> {
                 (format!("{} {}", c.generator, c.strategy), pts)
             })
             .collect();
+        let mut references = Vec::new();
         if let Some((_, first)) = all.iter().find(|s| s.1.len() >= 2) {
             let (x0, y0) = first[0];
             let x1 = first[first.len() - 1].0;
-            all.push((
-                "slope -1/2".into(),
+            references.push((
+                "slope −½ (Monte Carlo rate)".to_string(),
                 vec![(x0, y0), (x1, y0 * (x1 / x0).powf(-0.5))],
             ));
         }
+        all.extend(references.iter().cloned());
         let xs = all.iter().flat_map(|s| s.1.iter().map(|p| p.0));
         let ys = all.iter().flat_map(|s| s.1.iter().map(|p| p.1));
         let (xmin, xmax) = xs.fold((f64::INFINITY, 0f64), |a, x| (a.0.min(x), a.1.max(x)));
@@ -616,8 +618,9 @@ pub fn to_svg(r: &BenchReport) -> Result<(String, String)> {
             x_range: (xmin, xmax),
             y_range: (ymin, ymax),
             log_log: true,
-            series: all,
+            series: all[..all.len() - references.len()].to_vec(),
             guides: Vec::new(),
+            references,
         })
     };
     Ok((make(false)?, make(true)?))
