@@ -141,9 +141,7 @@ pub fn compare(old: &Report, new: &Report, old_name: &str, new_name: &str) -> Co
     let new_by_key: BTreeMap<_, _> = news.iter().map(|(k, c)| (k.clone(), *c)).collect();
     let old_keys: std::collections::BTreeSet<_> = olds.iter().map(|(k, _)| k.clone()).collect();
     let mut checks = Vec::new();
-    let mut push = |key: &Key,
-                    a: Option<&CheckReport>,
-                    b: Option<&CheckReport>| {
+    let mut push = |key: &Key, a: Option<&CheckReport>, b: Option<&CheckReport>| {
         let (ta, tb) = (a.and_then(log10_tail), b.and_then(log10_tail));
         checks.push(CheckChange {
             generator: key.0.clone(),
