@@ -2,7 +2,10 @@
 //! serialized types), and every kind of JSON document the tool writes validates against its
 //! schema: the committed examples, and fresh documents of every command and of the report's
 //! variants (a scene's plan, family-wise gating, replications, a check not run, partial
-//! fields), checked with the `jsonschema` crate.
+//! fields), checked by `fixtures/scripts/validate_json.py` with Python's `jsonschema`
+//! (Debian's `python3-jsonschema`, installed by `.ci/run` when absent; without it the
+//! validation says so loudly and is left out, unless `RNGHARNESS_REQUIRE_TOOLS=1`). An
+//! external validator keeps a heavy dev-dependency out of the first build.
 
 use crate::common::{bin, root, run_in, stderr};
 use serde_json::Value;
@@ -11,12 +14,6 @@ use std::path::Path;
 const KINDS: [&str; 9] = [
     "run", "sampler", "bench", "plan", "lattice", "dist", "table", "render", "compare",
 ];
-
-fn committed(kind: &str) -> Value {
-    let p = root().join(format!("schema/{kind}.schema.json"));
-    serde_json::from_slice(&std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
-        .unwrap()
-}
 
 #[test]
 fn committed_schemas_are_current() {
@@ -33,13 +30,53 @@ fn committed_schemas_are_current() {
     }
 }
 
+/// Whether Debian's Python with `jsonschema` is there (loudly not, unless required).
+fn validator() -> bool {
+    let ok = std::process::Command::new("/usr/bin/python3")
+        .args(["-c", "import jsonschema"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        assert!(
+            !std::env::var("RNGHARNESS_REQUIRE_TOOLS").is_ok_and(|v| v == "1"),
+            "RNGHARNESS_REQUIRE_TOOLS=1 but /usr/bin/python3 has no jsonschema"
+        );
+        eprintln!(
+            "\n*** WARNING: python3-jsonschema is not installed: documents NOT validated \
+             against schema/ (apt-get install python3-jsonschema; .ci/run does) ***\n"
+        );
+    }
+    ok
+}
+
 /// Validate `doc` against the schema of its own `kind`; the errors, if any.
 fn errors(doc: &Value) -> Vec<String> {
+    use std::io::Write as _;
     let kind = doc["kind"].as_str().expect("every document has a kind");
-    let schema = committed(kind);
-    let v = jsonschema::validator_for(&schema).expect("the schema compiles");
-    v.iter_errors(doc)
-        .map(|e| format!("{} at {}", e, e.instance_path()))
+    let schema = root().join(format!("schema/{kind}.schema.json"));
+    let mut child = std::process::Command::new("/usr/bin/python3")
+        .arg(root().join("fixtures/scripts/validate_json.py"))
+        .arg(&schema)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("python3 starts");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(doc.to_string().as_bytes())
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert!(
+        o.status.code().is_some_and(|c| c < 2),
+        "validator: {}",
+        stderr(&o)
+    );
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(String::from)
         .collect()
 }
 
@@ -60,6 +97,9 @@ fn json_of(dir: &Path, args: &[&str]) -> Value {
 
 #[test]
 fn every_document_validates() {
+    if !validator() {
+        return;
+    }
     // The committed examples.
     let examples = root().join("reports/examples");
     for e in std::fs::read_dir(&examples).unwrap() {
@@ -174,6 +214,9 @@ fn every_document_validates() {
 /// foreign kind does not validate.
 #[test]
 fn a_wrong_document_does_not_validate() {
+    if !validator() {
+        return;
+    }
     let p = root().join("reports/examples/smoke-minstd-randu-mt19937.json");
     let good: Value = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
     assert!(errors(&good).is_empty());
