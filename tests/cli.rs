@@ -191,6 +191,7 @@ fn default_job_writes_a_report_and_exits_zero() {
         names,
         [
             "smoke-minstd-randu-mt19937.csv",
+            "smoke-minstd-randu-mt19937.html",
             "smoke-minstd-randu-mt19937.json",
             "smoke-minstd-randu-mt19937.svg"
         ]
@@ -861,4 +862,87 @@ fn mt19937_fails_linear_complexity_from_the_bits_list_and_the_profiles_state() {
     ] {
         assert!(toml.contains("39 907") && !toml.contains("39 874"));
     }
+}
+
+#[test]
+fn help_completions_and_man_page() {
+    let help = crate::common::bin().arg("--help").output().unwrap();
+    let text = String::from_utf8_lossy(&help.stdout);
+    assert!(
+        text.contains("With no command, `rngharness` runs the default job"),
+        "{text}"
+    );
+    for shell in ["bash", "zsh", "fish", "powershell"] {
+        let o = crate::common::bin()
+            .args(["completions", shell])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{shell}");
+        let script = String::from_utf8_lossy(&o.stdout);
+        for sub in ["compare", "lattice", "sampler"] {
+            assert!(script.contains(sub), "{shell} completion lacks `{sub}`");
+        }
+    }
+    let o = crate::common::bin()
+        .args(["completions", "tcsh"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "an unknown shell is refused");
+    let o = crate::common::bin().arg("man").output().unwrap();
+    assert!(o.status.success());
+    let man = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        man.starts_with(".ie \\n(.g .ds Aq") || man.contains(".TH rngharness 1"),
+        "{man}"
+    );
+    assert!(
+        man.contains(".SH SUBCOMMANDS") && man.contains("compare"),
+        "{man}"
+    );
+}
+
+/// Off a terminal (the tests' stderr is a pipe), `run` prints one line per finished check,
+/// so a CI log shows progress; `-q` drops them and the table but keeps the report paths.
+#[test]
+fn off_a_terminal_each_finished_check_is_a_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "run",
+        "pcg32",
+        "minstd",
+        "--check",
+        "period",
+        "--check",
+        "ks-uniform:n=1000",
+    ];
+    let o = run_in(dir.path(), &args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with('[')).collect();
+    assert_eq!(lines.len(), 4, "{err}");
+    for k in 1..=4 {
+        assert!(
+            lines.iter().any(|l| l.starts_with(&format!("[{k}/4] "))),
+            "{err}"
+        );
+    }
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("pcg32 ks-uniform N=1,n=1000,r=0: pass p=")),
+        "{err}"
+    );
+    let mut quiet = args.to_vec();
+    quiet.push("-q");
+    let o = run_in(dir.path(), &quiet);
+    let err = stderr(&o);
+    assert!(!err.contains("[1/4]"), "{err}");
+    assert!(
+        err.contains("report: reports/checks-period-ks-uniform_n_1000-pcg32-minstd.json"),
+        "{err}"
+    );
+    assert!(err.contains(".html"), "{err}");
+    let mut silent = args.to_vec();
+    silent.push("--no-progress");
+    assert!(!stderr(&run_in(dir.path(), &silent)).contains("[1/4]"));
 }

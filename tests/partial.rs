@@ -81,7 +81,7 @@ fn a_run_killed_mid_way_leaves_the_finished_checks() {
     assert!(
         names
             .iter()
-            .all(|n| ["r.json", "r.csv", "r.svg"].contains(&n.as_str())),
+            .all(|n| ["r.json", "r.csv", "r.svg", "r.html"].contains(&n.as_str())),
         "{names:?}"
     );
 }

@@ -149,7 +149,7 @@ impl BenchConfig {
 }
 
 /// One (configuration, sample count) point.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Point {
     /// Paths per estimate.
     pub samples: u64,
@@ -172,7 +172,7 @@ pub struct Point {
 }
 
 /// The error each configuration reaches within a common time budget.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct EqualTime {
     /// The budget, seconds.
     pub budget_s: f64,
@@ -186,7 +186,7 @@ pub struct EqualTime {
 }
 
 /// The results of one configuration.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct ConfigResult {
     /// Generator spec (canonical).
     pub generator: String,
@@ -221,7 +221,7 @@ pub struct ConfigResult {
 }
 
 /// The bench's report; this struct is its JSON schema.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct BenchReport {
     /// Estimator name.
     pub scene: String,
@@ -585,14 +585,16 @@ pub fn to_svg(r: &BenchReport) -> Result<(String, String)> {
                 (format!("{} {}", c.generator, c.strategy), pts)
             })
             .collect();
+        let mut references = Vec::new();
         if let Some((_, first)) = all.iter().find(|s| s.1.len() >= 2) {
             let (x0, y0) = first[0];
             let x1 = first[first.len() - 1].0;
-            all.push((
-                "slope -1/2".into(),
+            references.push((
+                "slope −½ (Monte Carlo rate)".to_string(),
                 vec![(x0, y0), (x1, y0 * (x1 / x0).powf(-0.5))],
             ));
         }
+        all.extend(references.iter().cloned());
         let xs = all.iter().flat_map(|s| s.1.iter().map(|p| p.0));
         let ys = all.iter().flat_map(|s| s.1.iter().map(|p| p.1));
         let (xmin, xmax) = xs.fold((f64::INFINITY, 0f64), |a, x| (a.0.min(x), a.1.max(x)));
@@ -617,8 +619,9 @@ pub fn to_svg(r: &BenchReport) -> Result<(String, String)> {
             x_range: (xmin, xmax),
             y_range: (ymin, ymax),
             log_log: true,
-            series: all,
+            series: all[..all.len() - references.len()].to_vec(),
             guides: Vec::new(),
+            references,
         })
     };
     Ok((make(false)?, make(true)?))
