@@ -103,98 +103,58 @@ pub trait Generator: Send {
     }
 }
 
-impl<G: Generator + ?Sized> Generator for Box<G> {
-    fn name(&self) -> String {
-        (**self).name()
-    }
-    fn bits(&self) -> u32 {
-        (**self).bits()
-    }
-    fn range(&self) -> (u64, u64) {
-        (**self).range()
-    }
-    fn uniform_map(&self) -> UniformMap {
-        (**self).uniform_map()
-    }
-    #[inline]
-    fn next_word(&mut self) -> Option<u64> {
-        (**self).next_word()
-    }
-    fn fill_words(&mut self, out: &mut [u64]) -> usize {
-        (**self).fill_words(out)
-    }
-    fn fill_uniforms(&mut self, out: &mut [f64]) -> usize {
-        (**self).fill_uniforms(out)
-    }
-    fn lcg_params(&self) -> Option<LcgParams> {
-        (**self).lcg_params()
-    }
-    fn small_state(&self) -> Option<u128> {
-        (**self).small_state()
-    }
-    fn find_state_cycle(&self, search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
-        (**self).find_state_cycle(search)
-    }
-    fn words_read(&self) -> Option<u64> {
-        (**self).words_read()
-    }
-    fn is_finite(&self) -> bool {
-        (**self).is_finite()
-    }
-    fn take_error(&mut self) -> Option<crate::Error> {
-        (**self).take_error()
-    }
-    fn close(&mut self) -> Option<crate::Error> {
-        (**self).close()
-    }
+/// Every method forwarded to the generator behind a pointer: a boxed generator, and a
+/// borrowed one (a view over a check's generator, `check::viewed`), are generators too.
+macro_rules! forward_generator {
+    ($($ptr:ty),*) => {$(
+        impl<G: Generator + ?Sized> Generator for $ptr {
+            fn name(&self) -> String {
+                (**self).name()
+            }
+            fn bits(&self) -> u32 {
+                (**self).bits()
+            }
+            fn range(&self) -> (u64, u64) {
+                (**self).range()
+            }
+            fn uniform_map(&self) -> UniformMap {
+                (**self).uniform_map()
+            }
+            #[inline]
+            fn next_word(&mut self) -> Option<u64> {
+                (**self).next_word()
+            }
+            fn fill_words(&mut self, out: &mut [u64]) -> usize {
+                (**self).fill_words(out)
+            }
+            fn fill_uniforms(&mut self, out: &mut [f64]) -> usize {
+                (**self).fill_uniforms(out)
+            }
+            fn lcg_params(&self) -> Option<LcgParams> {
+                (**self).lcg_params()
+            }
+            fn small_state(&self) -> Option<u128> {
+                (**self).small_state()
+            }
+            fn find_state_cycle(&self, search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
+                (**self).find_state_cycle(search)
+            }
+            fn words_read(&self) -> Option<u64> {
+                (**self).words_read()
+            }
+            fn is_finite(&self) -> bool {
+                (**self).is_finite()
+            }
+            fn take_error(&mut self) -> Option<crate::Error> {
+                (**self).take_error()
+            }
+            fn close(&mut self) -> Option<crate::Error> {
+                (**self).close()
+            }
+        }
+    )*};
 }
-
-/// A borrowed generator is one too (a view over a check's generator, `check::viewed`).
-impl<G: Generator + ?Sized> Generator for &mut G {
-    fn name(&self) -> String {
-        (**self).name()
-    }
-    fn bits(&self) -> u32 {
-        (**self).bits()
-    }
-    fn range(&self) -> (u64, u64) {
-        (**self).range()
-    }
-    fn uniform_map(&self) -> UniformMap {
-        (**self).uniform_map()
-    }
-    #[inline]
-    fn next_word(&mut self) -> Option<u64> {
-        (**self).next_word()
-    }
-    fn fill_words(&mut self, out: &mut [u64]) -> usize {
-        (**self).fill_words(out)
-    }
-    fn fill_uniforms(&mut self, out: &mut [f64]) -> usize {
-        (**self).fill_uniforms(out)
-    }
-    fn lcg_params(&self) -> Option<LcgParams> {
-        (**self).lcg_params()
-    }
-    fn small_state(&self) -> Option<u128> {
-        (**self).small_state()
-    }
-    fn find_state_cycle(&self, search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
-        (**self).find_state_cycle(search)
-    }
-    fn words_read(&self) -> Option<u64> {
-        (**self).words_read()
-    }
-    fn is_finite(&self) -> bool {
-        (**self).is_finite()
-    }
-    fn take_error(&mut self) -> Option<crate::Error> {
-        (**self).take_error()
-    }
-    fn close(&mut self) -> Option<crate::Error> {
-        (**self).close()
-    }
-}
+forward_generator!(Box<G>, &mut G);
 
 /// Implements the batch methods of [`Generator`] for an infinite generator with an inherent
 /// `#[inline] fn step(&mut self) -> u64`, so the per-word work is inlined in the loop.
