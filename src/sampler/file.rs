@@ -146,17 +146,7 @@ pub fn parse_samples(
             points.extend(r?);
         }
     }
-    if (points.len() as u64) < super::chi2::MIN_SAMPLES {
-        return Err(Error::stream(
-            source,
-            format!(
-                "too few samples for the tests: {} found, at least {} needed",
-                points.len(),
-                super::chi2::MIN_SAMPLES
-            ),
-        ));
-    }
-    Ok(points)
+    enough(points, source)
 }
 
 /// Parse `text`'s lines (the first is line `line0` of `source`) into `points`, with the
@@ -532,6 +522,11 @@ fn binary_samples(
         }
         points.push(p);
     }
+    enough(points, source)
+}
+
+/// The samples read, or an error naming `source` when there are too few for the tests.
+fn enough(points: Vec<[f64; 3]>, source: &str) -> Result<Vec<[f64; 3]>> {
     if (points.len() as u64) < super::chi2::MIN_SAMPLES {
         return Err(Error::stream(
             source,
