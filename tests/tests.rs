@@ -24,6 +24,7 @@ mod ks_large_n;
 mod layers;
 mod numbers;
 mod partial;
+mod progressive;
 mod readme;
 mod reduced;
 mod reference_values;

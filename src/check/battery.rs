@@ -159,6 +159,7 @@ impl Battery {
             checks: Vec::new(),
             expected: None,
             as_expected: None,
+            progression: None,
         };
         if seedable {
             let slots: Mutex<(Vec<Option<CheckReport>>, _)> =

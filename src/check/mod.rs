@@ -26,6 +26,7 @@ pub mod registry;
 pub mod sampler;
 pub mod second_level;
 pub mod serial;
+pub mod stream;
 pub mod viewed;
 
 pub use api::{

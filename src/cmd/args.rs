@@ -394,6 +394,14 @@ pub struct RunArgs {
     /// naming it, instead of waiting for ever (default: no bound).
     #[arg(long, value_name = "SECONDS")]
     pub source_timeout: Option<f64>,
+    /// Progressive run: read the source at doubling lengths from 2^25 bytes through the
+    /// streaming battery, up to SIZE bytes (`64GB`, `1TB`, `2^33`; binary units, GB = 2^30)
+    /// or `fail` (no limit), stopping at the first FAIL. Replaces the profile's checks.
+    #[arg(long, value_name = "SIZE", conflicts_with_all = ["profile", "profile_file", "scene", "checks", "replicate"])]
+    pub until: Option<String>,
+    /// With `--until`: go on past the first failure.
+    #[arg(long, requires = "until")]
+    pub keep_going: bool,
     /// Threads, progress and summary.
     #[command(flatten)]
     pub console: ConsoleArgs,

@@ -15,8 +15,9 @@ use crate::cmd::args::{Correction, FailOn, RunArgs};
 use rngharness::check::Progress;
 use rngharness::generator::stream;
 use rngharness::profile::{self, Profile};
+use rngharness::report::progression::{self, Checkpoint};
 use rngharness::report::{self, Envelope, Format, Report};
-use rngharness::run::{Overrides, RunObserver, RunPlan, Session, policy};
+use rngharness::run::{Overrides, RunObserver, RunPlan, Session, policy, progressive};
 use rngharness::scene::Plan;
 use rngharness::{Error, Result};
 use std::path::Path;
@@ -41,7 +42,19 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         },
         jobs: args.console.jobs,
     };
+    let progressive = args
+        .until
+        .as_deref()
+        .map(|u| {
+            Ok::<_, Error>(progressive::Options {
+                until: progressive::Until::parse(u)?,
+                keep_going: args.keep_going,
+                parallel: args.console.jobs != Some(1),
+            })
+        })
+        .transpose()?;
     let plan = match (&args.scene, &args.profile_file, &args.profile) {
+        _ if progressive.is_some() => RunPlan::progressive(&overrides)?,
         (Some(s), _, _) => RunPlan::from_scene(Plan::from_scene(&load_scene(s)?)?, &overrides)?,
         (None, Some(f), _) => RunPlan::from_profile(Profile::from_file(f)?, &overrides)?,
         (None, None, Some(p)) => RunPlan::from_profile(Profile::built_in(p)?, &overrides)?,
@@ -84,7 +97,7 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         interrupting: AtomicBool::new(false),
     });
     catch_interrupts(&writer)?;
-    let result = carry_out(args, &plan, &target, &writer);
+    let result = carry_out(args, &plan, progressive.as_ref(), &target, &writer);
     // An interrupt ends the children, so the run may fail here on a closed stream: leave the
     // exit to the interrupt, which writes the partial report and exits with 130 / 143.
     if writer.interrupting.load(Ordering::SeqCst) {
@@ -96,22 +109,31 @@ pub fn command(args: &RunArgs) -> Result<u8> {
 }
 
 /// Open the sources, run, write the report; the exit status.
-fn carry_out(args: &RunArgs, plan: &RunPlan, target: &Target, writer: &Writer) -> Result<u8> {
+fn carry_out(
+    args: &RunArgs,
+    plan: &RunPlan,
+    progressive: Option<&progressive::Options>,
+    target: &Target,
+    writer: &Writer,
+) -> Result<u8> {
     // Opening may block (a stalled `cmd:` source): an interrupt here writes the empty report.
     let session = Session::open(plan)?;
-    let show = args.console.show_progress();
+    // A progressive run prints a line per checkpoint instead of bars and per-check lines.
+    let show = args.console.show_progress() && progressive.is_none();
     let observer = Console {
         bar: Bar::new(),
         overall: Mutex::new(None),
         show,
-        lines: args
-            .console
-            .progress_lines()
+        lines: (args.console.progress_lines() && progressive.is_none())
             .then(|| Mutex::new(Lines::default())),
+        checkpoint_lines: progressive.is_some() && !args.console.quiet,
         writer,
         partial_error: Mutex::new(None),
     };
-    let report = session.run(&observer)?;
+    let report = match progressive {
+        Some(opts) => session.run_progressive(opts, &observer)?,
+        None => session.run(&observer)?,
+    };
     if let Some(e) = observer
         .partial_error
         .into_inner()
@@ -316,6 +338,8 @@ struct Console<'a> {
     show: bool,
     /// Off a terminal (unless `--no-progress` or `-q`): a line per finished check.
     lines: Option<Mutex<Lines>>,
+    /// A progressive run (unless `-q`): a line per checkpoint, on a terminal or not.
+    checkpoint_lines: bool,
     writer: &'a Writer,
     partial_error: Mutex<Option<rngharness::Error>>,
 }
@@ -366,6 +390,11 @@ impl RunObserver for Console<'_> {
             slot.get_or_insert(e);
         }
     }
+    fn checkpoint(&self, spec: &str, cp: &Checkpoint) {
+        if self.checkpoint_lines {
+            eprintln!("{}", checkpoint_line(spec, cp));
+        }
+    }
     fn end(&self) {
         if let Some(b) = self
             .overall
@@ -375,5 +404,49 @@ impl RunObserver for Console<'_> {
         {
             b.finish_and_clear();
         }
+    }
+}
+
+/// One checkpoint of a progressive run, as PractRand prints it: the source, the length, the
+/// time, and the anomalies (suspect or failed checks with their p-values) or "no anomalies".
+fn checkpoint_line(spec: &str, cp: &Checkpoint) -> String {
+    let anomalies: Vec<String> = cp
+        .anomalies()
+        .map(|r| {
+            let p = r
+                .p_value
+                .map(|p| format!(" {}", short_p(&p)))
+                .unwrap_or_default();
+            format!("{} {}{p}", r.verdict.label(), r.check)
+        })
+        .collect();
+    let power = if cp.bytes.is_power_of_two() {
+        format!("2^{}", cp.bytes.trailing_zeros())
+    } else {
+        format!("2^{:.2}", cp.log2_bytes)
+    };
+    format!(
+        "rngharness: {spec}: {power} bytes ({}) in {:.1} s: {}",
+        progression::human_bytes(cp.bytes),
+        cp.seconds,
+        if anomalies.is_empty() {
+            "no anomalies".to_string()
+        } else {
+            anomalies.join("; ")
+        }
+    )
+}
+
+/// `p=1.2e-5`, `p=1e-798` (beyond f64, from the log), or `1-p=3e-12` for a too-regular value.
+fn short_p(p: &rngharness::stats::PValue) -> String {
+    let (name, l10) = if p.low_p_side() {
+        ("p", p.log10_p())
+    } else {
+        ("1-p", p.log10_one_minus_p())
+    };
+    if l10 < -300.0 {
+        format!("{name}=1e{:.0}", l10)
+    } else {
+        format!("{name}={:.2e}", 10f64.powf(l10))
     }
 }

@@ -14,6 +14,7 @@ pub mod json;
 pub mod junit;
 pub mod model;
 pub mod plots;
+pub mod progression;
 pub mod schema;
 pub mod svg;
 

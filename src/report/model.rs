@@ -65,6 +65,9 @@ pub struct GeneratorReport {
     /// one failed none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub as_expected: Option<bool>,
+    /// A progressive run's checkpoints (`run --until`); absent from a fixed-size run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub progression: Option<super::progression::Progression>,
 }
 
 /// Counts of verdicts and the exit status they imply.

@@ -16,9 +16,12 @@
 //! # Ok::<(), rngharness::Error>(())
 //! ```
 
+pub mod observer;
 pub mod plan;
 pub mod policy;
+pub mod progressive;
 pub mod session;
 
+pub use observer::{Quiet, RunObserver};
 pub use plan::{Expect, FamilyWise, Gate, Overrides, PlannedSource, RunPlan};
-pub use session::{Quiet, RunObserver, Session};
+pub use session::Session;

@@ -99,6 +99,9 @@ pub struct Gate {
     pub family: Option<FamilyWise>,
 }
 
+/// The profile name a progressive run's report carries.
+pub const PROGRESSIVE: &str = "progressive";
+
 /// A validated run.
 pub struct RunPlan {
     /// The profile's name (`scene-NAME` for a scene).
@@ -132,6 +135,27 @@ impl RunPlan {
                 .collect::<Result<Vec<_>>>()?
         };
         RunPlan::assemble(profile, checks, None, o)
+    }
+
+    /// The plan of a progressive run (`run SPEC --until SIZE`): the named sources, seeds and
+    /// gate of a run, and no fixed-size checks (the streaming battery is
+    /// [`crate::check::stream::battery`]). A source must be named.
+    pub fn progressive(o: &Overrides) -> Result<Self> {
+        if o.specs.is_empty() {
+            return Err(Error::invalid(
+                "run --until",
+                "name the source to read progressively, e.g. `run xorshift128+ --until 1GB`",
+            ));
+        }
+        let profile = Profile {
+            name: PROGRESSIVE.to_string(),
+            description: "the streaming battery at doubling lengths".to_string(),
+            seed: None,
+            generators: Vec::new(),
+            expect: Default::default(),
+            checks: Vec::new(),
+        };
+        RunPlan::assemble(profile, Vec::new(), None, o)
     }
 
     /// The plan a path-tracing scene needs, on the scene's generator unless specs are given.

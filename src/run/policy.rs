@@ -257,6 +257,7 @@ mod tests {
             checks,
             expected: expected.map(String::from),
             as_expected: None,
+            progression: None,
         }
     }
 

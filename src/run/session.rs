@@ -3,35 +3,14 @@
 //! plan's battery on each source in turn, telling a [`RunObserver`] of progress and of every
 //! partial report, and hands the outcomes to [`policy`](super::policy) for the verdicts.
 
+use super::observer::RunObserver;
 use super::plan::RunPlan;
 use super::policy;
-use crate::check::{BatteryOptions, NoProgress, Progress};
+use crate::check::BatteryOptions;
 use crate::generator::{Generator, Seed};
 use crate::outcome::{Outcome, Verdict};
 use crate::report::{CheckReport, GeneratorReport, Report};
 use crate::{Error, Result};
-
-/// What a run tells its caller while it goes on. Every method has a silent default.
-pub trait RunObserver: Sync {
-    /// Progress of long single checks (Brent's walk, big ranks).
-    fn checks(&self) -> &dyn Progress {
-        &NoProgress
-    }
-    /// The run starts `total` checks (sources × checks).
-    fn begin(&self, _total: u64) {}
-    /// A source starts.
-    fn source(&self, _spec: &str) {}
-    /// `done` checks of the run have finished.
-    fn finished(&self, _done: u64) {}
-    /// The report so far (`partial: true`), after every finished check.
-    fn partial(&self, _report: &Report) {}
-    /// The last check has finished.
-    fn end(&self) {}
-}
-
-/// An observer that hears nothing.
-pub struct Quiet;
-impl RunObserver for Quiet {}
 
 /// A plan with its sources open, ready to run.
 pub struct Session<'p> {
@@ -48,6 +27,30 @@ impl<'p> Session<'p> {
             .map(|s| s.spec.build(Seed::Exact(s.seed)))
             .collect::<Result<Vec<_>>>()?;
         Ok(Session { plan, opened })
+    }
+
+    /// A progressive run (`run --until`) of every source in turn: the streaming battery read
+    /// at doubling lengths ([`super::progressive`]); the finished report, verdicts and exit
+    /// status applied. A source that cannot be read progressively (or fails mid-run) is
+    /// an error: nothing is written.
+    pub fn run_progressive(
+        self,
+        opts: &super::progressive::Options,
+        observer: &dyn RunObserver,
+    ) -> Result<Report> {
+        let plan = self.plan;
+        let mut report = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
+        policy::record_gate(&mut report, &plan.gate);
+        observer.begin(plan.sources.len() as u64);
+        for (i, g) in self.opened.into_iter().enumerate() {
+            observer.source(&plan.sources[i].spec.canonical());
+            let row = super::progressive::run_source(plan, i, g, opts, &report, observer)?;
+            report.generators.push(row);
+            observer.finished(i as u64 + 1);
+        }
+        observer.end();
+        policy::finish(&mut report, plan);
+        Ok(report)
     }
 
     /// Run every check on every source; the finished report, verdicts and exit status
@@ -111,6 +114,7 @@ impl<'p> Session<'p> {
                 }],
                 expected: None,
                 as_expected: None,
+                progression: None,
             });
             report.generators.push(g);
         }

@@ -1,0 +1,48 @@
+//! Streaming checks for progressive runs: [`Accumulator`]s that are fed a source's words a
+//! block at a time, keep counts whose size does not grow with the length read, and give a
+//! p-value on *everything read so far* whenever asked — at each checkpoint of a progressive
+//! run (`run SPEC --until SIZE`, [`crate::run::progressive`]).
+//!
+//! Why a second kind of check: a [`Check`](super::Check) draws its own fixed number of words
+//! from a fresh generator, so a run has one size. PractRand's way of testing — one stream, read
+//! at doubling lengths until the first failure — needs statistics that can be updated, and
+//! that is what these are. Every accumulator's state is plain counts (integers), so two runs
+//! over the same words hold bitwise equal states, and its [`Accumulator::state`] is what a
+//! checkpoint records.
+//!
+//! The battery ([`battery`]) is chosen to be cheap per word (a few operations, so a 64-bit
+//! built-in streams at the order of a GB/s on two cores) and to see what the fixed-size profiles
+//! see in 64-bit words' low bits: the GF(2) rank of the lowest bit and the lowest byte of every
+//! word packed into matrices (PractRand's `BRank` on its `Low1`/`Low8` folds), Hamming-weight
+//! dependencies of consecutive words (as PractRand's `DC6`), the frequency of the top 16 bits
+//! and of the low byte, and bit counts of blocks at five scales (as `BCFN`).
+//!
+//! Every accumulator states its null law and validity regime in its module, evaluates to
+//! *not run* until it has enough data for that law, and is calibrated in
+//! `tests/progressive.rs` (p-values of good generators over many seeds).
+
+pub mod api;
+pub mod bitcount;
+pub mod frequency;
+pub mod rank;
+pub mod weight;
+
+pub use api::{Accumulator, label};
+
+/// The progressive battery for words of `bits` bits (8, 16, 32 or 64).
+pub fn battery(bits: u32) -> Vec<Box<dyn Accumulator>> {
+    let mut v: Vec<Box<dyn Accumulator>> = vec![
+        Box::new(rank::FoldRank::new(bits, 1, rank::ROWS)),
+        Box::new(rank::FoldRank::strided(bits, 8.min(bits), rank::ROWS, 8)),
+        Box::new(weight::WeightTuples::new(bits)),
+        Box::new(frequency::Frequency::new(bits, frequency::Lane::Top)),
+        Box::new(bitcount::BitCount::new(bits)),
+    ];
+    if bits > 8 {
+        v.insert(
+            4,
+            Box::new(frequency::Frequency::new(bits, frequency::Lane::LowByte)),
+        );
+    }
+    v
+}

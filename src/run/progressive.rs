@@ -1,0 +1,375 @@
+//! Progressive runs (`run SPEC --until SIZE`): one stream read at doubling lengths through
+//! the streaming battery ([`crate::check::stream`]), every check evaluated on everything
+//! read so far at each checkpoint, stopping at the first failure — PractRand's way of
+//! answering "how much output does this generator survive?".
+//!
+//! One generator instance (the run seed's, or the stream) feeds every check, so a length
+//! means what it says: at the checkpoint of 2^k bytes every check has seen the same 2^k
+//! bytes. A reader thread fills blocks of [`BLOCK`] words ahead (four in flight) while the
+//! checks consume the previous block on the worker pool, so generation and testing overlap on
+//! two cores. Memory is independent of the length: the blocks and the accumulators' counts.
+//!
+//! Checkpoints are at 2^25, 2^26, … bytes (PractRand's lengths), and at the `--until`
+//! length or the end of a finite stream when those are not a power of two. A run stops after
+//! the first checkpoint where a check FAILs, unless `--keep-going`; a check's row in the
+//! report is its outcome at the first checkpoint where it failed, else at the last one.
+//!
+//! False alarms: with the default bands a check is judged at every checkpoint, so a run to
+//! 2^33 bytes makes 9 looks at each of 7 checks (63 p-values, not independent): a good
+//! generator's chance of some FAIL is below 63·1e-10 ≈ 6·10^−9, of some *suspect* below
+//! 63·1e-3 ≈ 6 % (a suspect never stops a run).
+
+use super::observer::RunObserver;
+use super::plan::RunPlan;
+use super::policy;
+use crate::check::stream::{self, Accumulator};
+use crate::generator::Generator;
+use crate::outcome::{Outcome, Verdict};
+use crate::report::progression::{
+    Checkpoint, CheckpointResult, FirstFailure, Progression, Stopped,
+};
+use crate::report::{CheckReport, GeneratorReport, Report};
+use crate::stats::Bands;
+use crate::{Error, Result};
+use rayon::prelude::*;
+use std::sync::mpsc;
+use std::time::Instant;
+
+/// Words per block handed from the reader to the checks.
+pub const BLOCK: usize = 1 << 16;
+
+/// The first checkpoint, in bytes (2^25 = 32 MiB, as PractRand).
+pub const FIRST_CHECKPOINT: u64 = 1 << 25;
+
+/// How long a progressive run goes on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Until {
+    /// Up to this many bytes.
+    Bytes(u64),
+    /// Until the first failure (or the end of the stream): no limit.
+    Fail,
+}
+
+impl Until {
+    /// Parse `--until`: `fail`, or a size: a number of bytes (`1e9`, `2^33`) or one with a
+    /// binary unit, `KB`/`KiB` = 2^10, `MB`/`MiB` = 2^20, `GB`/`GiB` = 2^30, `TB`/`TiB` = 2^40,
+    /// `PB`/`PiB` = 2^50 (PractRand's convention: its "GB" is 2^30 bytes), case-insensitive.
+    pub fn parse(text: &str) -> Result<Until> {
+        let t = text.trim();
+        if t.eq_ignore_ascii_case("fail") {
+            return Ok(Until::Fail);
+        }
+        let bad = |why: &str| {
+            Error::invalid(
+                "run --until",
+                format!(
+                    "`{text}` {why}: give `fail` or a size such as 64GB, 1TB, 2^33 (bytes), \
+                     at least 2^25 = 32MB"
+                ),
+            )
+        };
+        let lower = t.to_ascii_lowercase();
+        let units: [(&str, u32); 10] = [
+            ("kib", 10),
+            ("mib", 20),
+            ("gib", 30),
+            ("tib", 40),
+            ("pib", 50),
+            ("kb", 10),
+            ("mb", 20),
+            ("gb", 30),
+            ("tb", 40),
+            ("pb", 50),
+        ];
+        let (num, shift) = units
+            .iter()
+            .find_map(|(u, s)| lower.strip_suffix(u).map(|n| (n.trim(), *s)))
+            .unwrap_or_else(|| match lower.strip_suffix('b') {
+                Some(n) if !lower.starts_with("0x") => (n.trim(), 0),
+                _ => (lower.as_str(), 0),
+            });
+        let n = crate::spec::parse_count(num, "run --until").map_err(|_| bad("is not a size"))?;
+        let bytes = n
+            .checked_mul(1u64 << shift)
+            .ok_or_else(|| bad("is beyond 2^64 bytes"))?;
+        if bytes < FIRST_CHECKPOINT {
+            return Err(bad("is below the first checkpoint"));
+        }
+        Ok(Until::Bytes(bytes))
+    }
+}
+
+/// What a progressive run is asked to do.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// How far.
+    pub until: Until,
+    /// Go on past the first failure.
+    pub keep_going: bool,
+    /// Feed the checks on the worker pool (else on the calling thread).
+    pub parallel: bool,
+}
+
+/// The bytes per word of a source the streaming battery can read: full-range words of 8,
+/// 16, 32 or 64 bits (the lowest value may be missing, as 0 is from xorshift); an error
+/// naming the source otherwise.
+pub fn word_bytes(spec: &str, g: &dyn Generator) -> Result<u32> {
+    let bits = g.bits();
+    let full = if bits >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << bits) - 1
+    };
+    // A generator that never gives 0 (xorshift) misses one value of 2^bits: its bytes are
+    // still a byte stream, as PractRand reads them.
+    let (lo, hi) = g.range();
+    if matches!(bits, 8 | 16 | 32 | 64) && lo <= 1 && hi == full {
+        return Ok(bits / 8);
+    }
+    Err(Error::invalid(
+        "run --until",
+        format!(
+            "`{spec}` gives {bits}-bit words in [{lo}, {hi}]; a progressive run reads whole \
+             bytes, so it needs full-range words of 8, 16, 32 or 64 bits — view the source \
+             through one, e.g. `low=16@{spec}` or `high=16@{spec}`"
+        ),
+    ))
+}
+
+/// Run the streaming battery on one opened source; its report row. `base` is the report of
+/// the sources before it (for partial reports).
+pub fn run_source(
+    plan: &RunPlan,
+    index: usize,
+    mut g: Box<dyn Generator>,
+    opts: &Options,
+    base: &Report,
+    observer: &dyn RunObserver,
+) -> Result<GeneratorReport> {
+    let source = &plan.sources[index];
+    let spec = source.spec.canonical();
+    let seedable = source.spec.is_seedable();
+    let wb = word_bytes(&spec, g.as_ref())? as u64;
+    let bits = g.bits();
+    let mut accs = stream::battery(bits);
+    let labels: Vec<String> = accs.iter().map(|a| stream::label(a.as_ref())).collect();
+    let bands = plan.gate.bands;
+    let limit_words = match opts.until {
+        Until::Bytes(b) => Some(b / wb),
+        Until::Fail => None,
+    };
+    let mut row = GeneratorReport {
+        spec: spec.clone(),
+        seed: seedable.then_some(source.seed),
+        bits,
+        range: {
+            let (a, b) = g.range();
+            [a, b]
+        },
+        uniform_map: g.uniform_map().describe(),
+        checks: Vec::new(),
+        expected: None,
+        as_expected: None,
+        progression: Some(Progression {
+            until_bytes: limit_words.map(|w| w * wb),
+            keep_going: opts.keep_going,
+            bytes: 0,
+            word_bytes: wb as u32,
+            stopped: Stopped::Until,
+            first_failure: None,
+            checkpoints: Vec::new(),
+            seconds: 0.0,
+        }),
+    };
+    let t0 = Instant::now();
+    // The outcome each check is reported with: at its first failure, else the latest.
+    let mut kept: Vec<Option<(Outcome, bool)>> = vec![None; accs.len()];
+    let mut next_cp = FIRST_CHECKPOINT / wb;
+    let mut words = 0u64;
+    let (full_tx, full_rx) = mpsc::sync_channel::<(Vec<u64>, usize)>(4);
+    let (free_tx, free_rx) = mpsc::channel::<Vec<u64>>();
+    for _ in 0..4 {
+        let _ = free_tx.send(vec![0u64; BLOCK]);
+    }
+    let mut read_error = None;
+    std::thread::scope(|scope| {
+        let reader = scope.spawn(move || {
+            let mut read = 0u64;
+            while let Ok(mut buf) = free_rx.recv() {
+                let want = limit_words.map_or(BLOCK as u64, |l| (l - read).min(BLOCK as u64));
+                if want == 0 {
+                    break;
+                }
+                let got = g.fill_words(&mut buf[..want as usize]);
+                read += got as u64;
+                let short = (got as u64) < want;
+                if full_tx.send((buf, got)).is_err() || short {
+                    break;
+                }
+            }
+            drop(full_tx);
+            g.take_error().or_else(|| g.close())
+        });
+        let mut ended = Stopped::EndOfStream;
+        while let Ok((buf, got)) = full_rx.recv() {
+            let block = &buf[..got];
+            if opts.parallel {
+                accs.par_iter_mut().for_each(|a| a.feed(block));
+            } else {
+                accs.iter_mut().for_each(|a| a.feed(block));
+            }
+            words += got as u64;
+            let _ = free_tx.send(buf);
+            let at_limit = limit_words == Some(words);
+            let short = got < BLOCK && !at_limit;
+            if words == next_cp || at_limit || (short && words > 0) {
+                let cp = checkpoint(&accs, &labels, &bands, words * wb, t0);
+                let failed = record(&mut kept, &accs, &bands, &cp, &mut row);
+                observer.checkpoint(&spec, &cp);
+                let prog = row.progression.as_mut().expect("a progressive row");
+                prog.checkpoints.push(cp);
+                prog.bytes = words * wb;
+                prog.seconds = t0.elapsed().as_secs_f64();
+                row.checks = reports(&accs, &kept, &row, plan);
+                let mut partial = base.clone();
+                partial.generators.push(row.clone());
+                policy::summarize(&mut partial);
+                observer.partial(&partial);
+                while next_cp <= words {
+                    next_cp *= 2;
+                }
+                if failed && !opts.keep_going {
+                    ended = Stopped::FirstFailure;
+                    break;
+                }
+                if at_limit {
+                    ended = Stopped::Until;
+                    break;
+                }
+            }
+            if short {
+                break;
+            }
+        }
+        drop(full_rx);
+        drop(free_tx);
+        let err = reader.join().unwrap_or_else(|_| {
+            Some(Error::Other(format!(
+                "run --until: the reader of `{spec}` stopped unexpectedly"
+            )))
+        });
+        // A source ended by us (first failure, limit) may report a closed pipe: not an error.
+        if ended == Stopped::EndOfStream {
+            read_error = err;
+        }
+        let prog = row.progression.as_mut().expect("a progressive row");
+        prog.stopped = ended;
+    });
+    if words == 0 {
+        return Err(read_error
+            .unwrap_or_else(|| Error::invalid("run --until", format!("`{spec}` gave no words"))));
+    }
+    if let Some(e) = read_error {
+        return Err(e);
+    }
+    let prog = row.progression.as_mut().expect("a progressive row");
+    prog.bytes = words * wb;
+    prog.seconds = t0.elapsed().as_secs_f64();
+    row.checks = reports(&accs, &kept, &row, plan);
+    Ok(row)
+}
+
+/// Evaluate every check on everything read so far.
+fn checkpoint(
+    accs: &[Box<dyn Accumulator>],
+    labels: &[String],
+    bands: &Bands,
+    bytes: u64,
+    t0: Instant,
+) -> Checkpoint {
+    let results = accs
+        .iter()
+        .zip(labels)
+        .map(|(a, l)| {
+            let o = a.evaluate(bands);
+            CheckpointResult {
+                check: l.clone(),
+                verdict: o.verdict,
+                p_value: o.p_value,
+            }
+        })
+        .collect();
+    Checkpoint {
+        bytes,
+        log2_bytes: (bytes as f64).log2(),
+        seconds: t0.elapsed().as_secs_f64(),
+        results,
+    }
+}
+
+/// Keep each check's outcome (its first failure sticks); note the run's first failure.
+/// True when a check failed at this checkpoint.
+fn record(
+    kept: &mut [Option<(Outcome, bool)>],
+    accs: &[Box<dyn Accumulator>],
+    bands: &Bands,
+    cp: &Checkpoint,
+    row: &mut GeneratorReport,
+) -> bool {
+    for (k, a) in kept.iter_mut().zip(accs) {
+        if matches!(k, Some((_, true))) {
+            continue;
+        }
+        let o = a.evaluate(bands);
+        let failed = o.verdict == Verdict::Fail;
+        *k = Some((o, failed));
+    }
+    let worst = cp
+        .results
+        .iter()
+        .filter(|r| r.verdict == Verdict::Fail)
+        .min_by(|a, b| {
+            let t = |r: &CheckpointResult| r.p_value.map_or(0.0, |p| p.ln_min_tail());
+            t(a).total_cmp(&t(b))
+        });
+    let prog = row.progression.as_mut().expect("a progressive row");
+    if let (Some(w), None) = (worst, &prog.first_failure) {
+        prog.first_failure = Some(FirstFailure {
+            bytes: cp.bytes,
+            log2_bytes: cp.log2_bytes,
+            check: w.check.clone(),
+            p_value: w.p_value,
+        });
+    }
+    worst.is_some()
+}
+
+/// The report rows of the checks.
+fn reports(
+    accs: &[Box<dyn Accumulator>],
+    kept: &[Option<(Outcome, bool)>],
+    row: &GeneratorReport,
+    plan: &RunPlan,
+) -> Vec<CheckReport> {
+    let seconds = row.progression.as_ref().map_or(0.0, |p| p.seconds);
+    accs.iter()
+        .zip(kept)
+        .map(|(a, k)| CheckReport {
+            id: a.id().to_string(),
+            params: a.params(),
+            seed: row.seed,
+            seed_kind: if row.seed.is_some() {
+                "run seed: one stream through every check".to_string()
+            } else {
+                "stream".to_string()
+            },
+            outcome: k
+                .as_ref()
+                .map(|(o, _)| o.clone())
+                .unwrap_or_else(|| a.evaluate(&plan.gate.bands)),
+            seconds,
+            replications: Vec::new(),
+            adjusted_p: None,
+        })
+        .collect()
+}
