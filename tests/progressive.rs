@@ -392,3 +392,88 @@ fn good_generators_pass_to_2_33_bytes() {
         assert_eq!(j["generators"][0]["progression"]["bytes"], 1u64 << 33);
     }
 }
+
+/// A report without what differs between two runs of the same work: timings and the
+/// envelope's command line and date.
+fn timeless(v: &serde_json::Value) -> serde_json::Value {
+    match v {
+        serde_json::Value::Object(m) => m
+            .iter()
+            .filter(|(k, _)| !matches!(k.as_str(), "seconds" | "created" | "command"))
+            .map(|(k, v)| (k.clone(), timeless(v)))
+            .collect(),
+        serde_json::Value::Array(a) => a.iter().map(timeless).collect(),
+        v => v.clone(),
+    }
+}
+
+#[test]
+fn a_resumed_run_ends_with_the_uninterrupted_report() {
+    let args = ["run", "pcg32", "--seed", "11", "--until", "256MB", "-q"];
+    let whole = tempfile::tempdir().unwrap();
+    let o = bin()
+        .args(args)
+        .args(["--json", "r.json"])
+        .current_dir(whole.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let want: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.path().join("r.json")).unwrap())
+            .unwrap();
+    // The same run, killed after its first checkpoint's state is written.
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = bin()
+        .args(args)
+        .args(["--json", "r.json"])
+        .current_dir(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let state = dir.path().join("r.state.json");
+    let t0 = std::time::Instant::now();
+    while !state.exists() {
+        assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let k = std::process::Command::new("kill")
+        .arg("-TERM")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(k.success());
+    assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
+    let cut: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap()).unwrap();
+    let done = cut["generators"][0]["progression"]["checkpoints"]
+        .as_array()
+        .map_or(0, |c| c.len());
+    assert!(
+        done < 4,
+        "the run was cut before its last checkpoint ({done} done)"
+    );
+    let o = bin()
+        .args(["run", "--resume", "r.state.json", "-q"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let got: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap()).unwrap();
+    assert_eq!(timeless(&got), timeless(&want));
+    // A state of another kind, or a damaged one, is refused with the file's name.
+    std::fs::write(dir.path().join("bad.json"), "{\"kind\": \"run\"}").unwrap();
+    let o = bin()
+        .args(["run", "--resume", "bad.json"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.json"));
+}

@@ -11,8 +11,17 @@ use crate::common::{bin, root, run_in, stderr};
 use serde_json::Value;
 use std::path::Path;
 
-const KINDS: [&str; 9] = [
-    "run", "sampler", "bench", "plan", "lattice", "dist", "table", "render", "compare",
+const KINDS: [&str; 10] = [
+    "run",
+    "sampler",
+    "bench",
+    "plan",
+    "lattice",
+    "dist",
+    "table",
+    "render",
+    "compare",
+    "run-state",
 ];
 
 #[test]
@@ -112,6 +121,24 @@ fn every_document_validates() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(d.join("w.bin"), [7u8; 12]).unwrap();
+    // A progressive run's report and its checkpoint state.
+    let o = run_in(
+        d,
+        &[
+            "run",
+            "xorshift64",
+            "--until",
+            "64MB",
+            "--json",
+            "p.json",
+            "-q",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    for f in ["p.json", "p.state.json"] {
+        let doc: Value = serde_json::from_slice(&std::fs::read(d.join(f)).unwrap()).unwrap();
+        assert_valid(&doc, f);
+    }
     let runs: Vec<Vec<&str>> = vec![
         vec!["run", "--json", "-", "-q"],
         vec!["run", "--scene", "tiny", "--json", "-", "-q"],

@@ -100,6 +100,9 @@ pub enum SchemaKind {
     Table,
     /// `render` summaries (envelope typed, body open).
     Render,
+    /// A progressive run's checkpoint state (`REPORT.state.json`, read by `run --resume`).
+    #[value(name = "run-state")]
+    RunState,
     /// `compare` reports.
     Compare,
 }
@@ -402,6 +405,11 @@ pub struct RunArgs {
     /// With `--until`: go on past the first failure.
     #[arg(long, requires = "until")]
     pub keep_going: bool,
+    /// Go on with an interrupted progressive run from the state its last checkpoint wrote
+    /// (`REPORT.state.json` beside its report): same sources, seed, length and bands; the
+    /// report is written where the first run's went (or to `--json`).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["specs", "until", "keep_going", "profile", "profile_file", "scene", "checks", "seed", "replicate"])]
+    pub resume: Option<PathBuf>,
     /// Threads, progress and summary.
     #[command(flatten)]
     pub console: ConsoleArgs,

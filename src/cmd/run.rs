@@ -42,17 +42,29 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         },
         jobs: args.console.jobs,
     };
-    let progressive = args
-        .until
-        .as_deref()
-        .map(|u| {
-            Ok::<_, Error>(progressive::Options {
-                until: progressive::Until::parse(u)?,
-                keep_going: args.keep_going,
-                parallel: args.console.jobs != Some(1),
-            })
-        })
-        .transpose()?;
+    let resumed = args.resume.as_deref().map(read_saved).transpose()?;
+    let (overrides, progressive) = match &resumed {
+        Some(saved) => {
+            let (mut o, mut opts) = saved.run.overrides()?;
+            o.jobs = args.console.jobs;
+            opts.parallel = args.console.jobs != Some(1);
+            (o, Some(opts))
+        }
+        None => {
+            let p = args
+                .until
+                .as_deref()
+                .map(|u| {
+                    Ok::<_, Error>(progressive::Options {
+                        until: progressive::Until::parse(u)?,
+                        keep_going: args.keep_going,
+                        parallel: args.console.jobs != Some(1),
+                    })
+                })
+                .transpose()?;
+            (overrides, p)
+        }
+    };
     let plan = match (&args.scene, &args.profile_file, &args.profile) {
         _ if progressive.is_some() => RunPlan::progressive(&overrides)?,
         (Some(s), _, _) => RunPlan::from_scene(Plan::from_scene(&load_scene(s)?)?, &overrides)?,
@@ -62,7 +74,14 @@ pub fn command(args: &RunArgs) -> Result<u8> {
             RunPlan::from_profile(Profile::built_in(profile::DEFAULT_PROFILE)?, &overrides)?
         }
     };
-    let target = Target::resolve(args.json.as_deref(), &args.out, || {
+    // A resumed run writes its report where the first run's went: `X.state.json` → `X.json`.
+    let resumed_json = args.resume.as_ref().and_then(|p| {
+        let name = p.to_string_lossy();
+        name.strip_suffix(STATE_SUFFIX)
+            .map(|stem| format!("{stem}.json"))
+    });
+    let json = args.json.clone().or(resumed_json);
+    let target = Target::resolve(json.as_deref(), &args.out, || {
         let mut parts = plan.stem_parts();
         // A run of chosen checks is named for them, not for the profile it borrowed.
         if !args.checks.is_empty() {
@@ -97,6 +116,10 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         interrupting: AtomicBool::new(false),
     });
     catch_interrupts(&writer)?;
+    let saved_run = progressive
+        .as_ref()
+        .map(|p| progressive::SavedRun::new(&plan, &overrides, p));
+    let progressive = progressive.map(|o| (o, saved_run.expect("set with the options"), resumed));
     let result = carry_out(args, &plan, progressive.as_ref(), &target, &writer);
     // An interrupt ends the children, so the run may fail here on a closed stream: leave the
     // exit to the interrupt, which writes the partial report and exits with 130 / 143.
@@ -112,7 +135,11 @@ pub fn command(args: &RunArgs) -> Result<u8> {
 fn carry_out(
     args: &RunArgs,
     plan: &RunPlan,
-    progressive: Option<&progressive::Options>,
+    progressive: Option<&(
+        progressive::Options,
+        progressive::SavedRun,
+        Option<progressive::Saved>,
+    )>,
     target: &Target,
     writer: &Writer,
 ) -> Result<u8> {
@@ -131,7 +158,9 @@ fn carry_out(
         partial_error: Mutex::new(None),
     };
     let report = match progressive {
-        Some(opts) => session.run_progressive(opts, &observer)?,
+        Some((opts, run, resume)) => {
+            session.run_progressive(opts, run, resume.as_ref(), &observer)?
+        }
         None => session.run(&observer)?,
     };
     if let Some(e) = observer
@@ -221,6 +250,19 @@ impl Writer {
         match self.target.path() {
             Some(p) if self.regular && !state.done => {
                 output::file(p, self.envelope.wrap(report).to_json().as_bytes())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A progressive run's checkpoint state, beside a regular report file
+    /// (`X.json` → `X.state.json`), rewritten atomically at every checkpoint.
+    fn saved(&self, state: &progressive::Saved) -> Result<()> {
+        let _state = self.lock();
+        match self.target.path() {
+            Some(p) if self.regular => {
+                let doc = Envelope::new(STATE_KIND).wrap(state).to_json();
+                output::file(&state_path(p), doc.as_bytes())
             }
             _ => Ok(()),
         }
@@ -390,6 +432,12 @@ impl RunObserver for Console<'_> {
             slot.get_or_insert(e);
         }
     }
+    fn saved(&self, state: &progressive::Saved) {
+        if let Err(e) = self.writer.saved(state) {
+            let mut slot = self.partial_error.lock().unwrap_or_else(|e| e.into_inner());
+            slot.get_or_insert(e);
+        }
+    }
     fn checkpoint(&self, spec: &str, cp: &Checkpoint) {
         if self.checkpoint_lines {
             eprintln!("{}", checkpoint_line(spec, cp));
@@ -449,4 +497,44 @@ fn short_p(p: &rngharness::stats::PValue) -> String {
     } else {
         format!("{name}={:.2e}", 10f64.powf(l10))
     }
+}
+
+/// The kind of a progressive run's checkpoint state document.
+const STATE_KIND: &str = "run-state";
+
+/// What a report's checkpoint state file is named after: `X.json` → `X.state.json`.
+const STATE_SUFFIX: &str = ".state.json";
+
+/// The checkpoint state file beside a report.
+fn state_path(report: &Path) -> std::path::PathBuf {
+    report.with_extension(&STATE_SUFFIX[1..])
+}
+
+/// Read a checkpoint state written by a progressive run of this version; an error names the
+/// file and what is wrong with it.
+fn read_saved(path: &Path) -> Result<progressive::Saved> {
+    let what = format!("run --resume {}", path.display());
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(what.clone(), e))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Error::invalid(what.clone(), format!("not JSON: {e}")))?;
+    if v["kind"] != STATE_KIND {
+        return Err(Error::invalid(
+            what,
+            format!(
+                "not a progressive run's checkpoint state (kind {}, want \"{STATE_KIND}\")",
+                v["kind"]
+            ),
+        ));
+    }
+    let version = env!("CARGO_PKG_VERSION");
+    if v["tool"]["version"] != version {
+        return Err(Error::invalid(
+            what,
+            format!(
+                "written by version {} of the tool, this is {version}: rerun from the start",
+                v["tool"]["version"]
+            ),
+        ));
+    }
+    serde_json::from_value(v).map_err(|e| Error::invalid(what, format!("damaged state: {e}")))
 }

@@ -24,6 +24,7 @@ pub fn text(kind: SchemaKind) -> String {
         SchemaKind::Table => document::<Open>("table"),
         SchemaKind::Render => document::<Open>("render"),
         SchemaKind::Compare => document::<rngharness::report::compare::Comparison>("compare"),
+        SchemaKind::RunState => document::<rngharness::run::progressive::Saved>("run-state"),
     }
 }
 

@@ -22,6 +22,8 @@ pub trait RunObserver: Sync {
     fn end(&self) {}
     /// A progressive run reached a checkpoint on source `spec`.
     fn checkpoint(&self, _spec: &str, _checkpoint: &crate::report::progression::Checkpoint) {}
+    /// A progressive run's state at its latest checkpoint (for `run --resume`).
+    fn saved(&self, _state: &super::progressive::Saved) {}
 }
 
 /// An observer that hears nothing.

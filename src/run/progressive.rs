@@ -110,6 +110,106 @@ pub struct Options {
     pub parallel: bool,
 }
 
+/// A progressive run's state at a checkpoint: enough to go on from there (`run --resume`)
+/// and end with the report an uninterrupted run would have written (timings aside).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct Saved {
+    /// What the run was asked: the overrides that rebuild its plan.
+    pub run: SavedRun,
+    /// The report rows of the sources already finished.
+    pub done: Vec<GeneratorReport>,
+    /// The row of the source in progress, up to this checkpoint.
+    pub current: GeneratorReport,
+    /// Words of the current source read and tested.
+    pub words: u64,
+    /// Each accumulator's state, in battery order, with its label.
+    pub states: Vec<(String, serde_json::Value)>,
+}
+
+/// The command-line choices a resumed run needs (its plan is rebuilt from them).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct SavedRun {
+    /// Every source's spec, as given.
+    pub specs: Vec<String>,
+    /// The run seed.
+    pub seed: u64,
+    /// `--until` in bytes (`None`: `fail`).
+    pub until_bytes: Option<u64>,
+    /// `--keep-going`.
+    pub keep_going: bool,
+    /// The suspect band.
+    pub suspect_below: f64,
+    /// The fail band.
+    pub fail_below: f64,
+    /// `--fail-on suspect`.
+    pub fail_on_suspect: bool,
+    /// `--alpha` and its correction (`holm` or `sidak`).
+    pub alpha: Option<(f64, String)>,
+}
+
+impl SavedRun {
+    /// What a run of `plan` with these overrides and options records.
+    pub fn new(plan: &RunPlan, o: &super::plan::Overrides, opts: &Options) -> Self {
+        SavedRun {
+            specs: o.specs.clone(),
+            seed: plan.run_seed,
+            until_bytes: match opts.until {
+                Until::Bytes(b) => Some(b),
+                Until::Fail => None,
+            },
+            keep_going: opts.keep_going,
+            suspect_below: o.suspect_below,
+            fail_below: o.fail_below,
+            fail_on_suspect: o.fail_on_suspect,
+            alpha: o.alpha.map(|a| {
+                let c = match o.correction {
+                    crate::report::Correction::Holm => "holm",
+                    crate::report::Correction::Sidak => "sidak",
+                };
+                (a, c.to_string())
+            }),
+        }
+    }
+
+    /// The overrides that rebuild the plan, and the run's options.
+    pub fn overrides(&self) -> Result<(super::plan::Overrides, Options)> {
+        let correction = match self.alpha.as_ref().map(|(_, c)| c.as_str()) {
+            None | Some("holm") => crate::report::Correction::Holm,
+            Some("sidak") => crate::report::Correction::Sidak,
+            Some(other) => {
+                return Err(Error::invalid(
+                    "run --resume",
+                    format!("unknown correction `{other}` in the saved state"),
+                ));
+            }
+        };
+        let o = super::plan::Overrides {
+            specs: self.specs.clone(),
+            seed: Some(self.seed.to_string()),
+            suspect_below: self.suspect_below,
+            fail_below: self.fail_below,
+            fail_on_suspect: self.fail_on_suspect,
+            alpha: self.alpha.as_ref().map(|(a, _)| *a),
+            correction,
+            ..Default::default()
+        };
+        let opts = Options {
+            until: self.until_bytes.map_or(Until::Fail, Until::Bytes),
+            keep_going: self.keep_going,
+            parallel: true,
+        };
+        Ok((o, opts))
+    }
+}
+
+/// Where a source's progressive run starts: from nothing, or from a saved checkpoint.
+pub struct Start<'a> {
+    /// The saved row and states of this source, if resuming it.
+    pub resume: Option<&'a Saved>,
+    /// What to record in each checkpoint's [`Saved`] (the run, the sources done).
+    pub run: &'a SavedRun,
+}
+
 /// The bytes per word of a source the streaming battery can read: full-range words of 8,
 /// 16, 32 or 64 bits (the lowest value may be missing, as 0 is from xorshift); an error
 /// naming the source otherwise.
@@ -144,6 +244,7 @@ pub fn run_source(
     mut g: Box<dyn Generator>,
     opts: &Options,
     base: &Report,
+    start: &Start<'_>,
     observer: &dyn RunObserver,
 ) -> Result<GeneratorReport> {
     let source = &plan.sources[index];
@@ -186,6 +287,21 @@ pub fn run_source(
     let mut kept: Vec<Option<(Outcome, bool)>> = vec![None; accs.len()];
     let mut next_cp = FIRST_CHECKPOINT / wb;
     let mut words = 0u64;
+    if let Some(saved) = start.resume {
+        words = resume(
+            saved,
+            &spec,
+            g.as_mut(),
+            &mut accs,
+            &labels,
+            &mut kept,
+            &mut row,
+        )?;
+        while next_cp <= words {
+            next_cp *= 2;
+        }
+    }
+    let t_offset = row.progression.as_ref().map_or(0.0, |p| p.seconds);
     let (full_tx, full_rx) = mpsc::sync_channel::<(Vec<u64>, usize)>(4);
     let (free_tx, free_rx) = mpsc::channel::<Vec<u64>>();
     for _ in 0..4 {
@@ -223,14 +339,25 @@ pub fn run_source(
             let at_limit = limit_words == Some(words);
             let short = got < BLOCK && !at_limit;
             if words == next_cp || at_limit || (short && words > 0) {
-                let cp = checkpoint(&accs, &labels, &bands, words * wb, t0);
+                let cp = checkpoint(&accs, &labels, &bands, words * wb, t0, t_offset);
                 let failed = record(&mut kept, &accs, &bands, &cp, &mut row);
                 observer.checkpoint(&spec, &cp);
                 let prog = row.progression.as_mut().expect("a progressive row");
                 prog.checkpoints.push(cp);
                 prog.bytes = words * wb;
-                prog.seconds = t0.elapsed().as_secs_f64();
+                prog.seconds = t_offset + t0.elapsed().as_secs_f64();
                 row.checks = reports(&accs, &kept, &row, plan);
+                observer.saved(&Saved {
+                    run: start.run.clone(),
+                    done: base.generators.clone(),
+                    current: row.clone(),
+                    words,
+                    states: labels
+                        .iter()
+                        .cloned()
+                        .zip(accs.iter().map(|a| a.state()))
+                        .collect(),
+                });
                 let mut partial = base.clone();
                 partial.generators.push(row.clone());
                 policy::summarize(&mut partial);
@@ -274,9 +401,74 @@ pub fn run_source(
     }
     let prog = row.progression.as_mut().expect("a progressive row");
     prog.bytes = words * wb;
-    prog.seconds = t0.elapsed().as_secs_f64();
+    prog.seconds = t_offset + t0.elapsed().as_secs_f64();
     row.checks = reports(&accs, &kept, &row, plan);
     Ok(row)
+}
+
+/// Go on from a saved checkpoint: check that it belongs to this source and battery, pass
+/// over the words already tested (a seeded built-in regenerates them — cheap beside testing
+/// them —, a stream must deliver the same bytes from its start), restore every accumulator
+/// and the row so far; the words already read.
+fn resume(
+    saved: &Saved,
+    spec: &str,
+    g: &mut dyn Generator,
+    accs: &mut [Box<dyn Accumulator>],
+    labels: &[String],
+    kept: &mut [Option<(Outcome, bool)>],
+    row: &mut GeneratorReport,
+) -> Result<u64> {
+    let bad = |why: String| Error::invalid("run --resume", why);
+    if saved.current.spec != spec {
+        return Err(bad(format!(
+            "the saved checkpoint is of `{}`, not `{spec}`",
+            saved.current.spec
+        )));
+    }
+    if saved.states.len() != accs.len() || saved.states.iter().zip(labels).any(|((l, _), m)| l != m)
+    {
+        return Err(bad(
+            "the saved checkpoint was written by another streaming battery (another version)"
+                .to_string(),
+        ));
+    }
+    for (a, (_, st)) in accs.iter_mut().zip(&saved.states) {
+        a.restore(st)?;
+    }
+    if accs.iter().any(|a| a.words() != saved.words) {
+        return Err(bad(
+            "the saved states disagree on the words read".to_string()
+        ));
+    }
+    let mut scratch = vec![0u64; BLOCK];
+    let mut left = saved.words;
+    while left > 0 {
+        let want = left.min(BLOCK as u64) as usize;
+        let got = g.fill_words(&mut scratch[..want]);
+        left -= got as u64;
+        if got < want {
+            return Err(g.take_error().unwrap_or_else(|| {
+                bad(format!(
+                    "`{spec}` ended {left} words before the saved checkpoint's {} words",
+                    saved.words
+                ))
+            }));
+        }
+    }
+    *row = saved.current.clone();
+    // A check that failed before keeps the outcome it failed with.
+    for (i, k) in kept.iter_mut().enumerate() {
+        let failed_before = row.progression.as_ref().is_some_and(|p| {
+            p.checkpoints
+                .iter()
+                .any(|c| c.results.get(i).is_some_and(|r| r.verdict == Verdict::Fail))
+        });
+        if failed_before && let Some(c) = row.checks.get(i) {
+            *k = Some((c.outcome.clone(), true));
+        }
+    }
+    Ok(saved.words)
 }
 
 /// Evaluate every check on everything read so far.
@@ -286,6 +478,7 @@ fn checkpoint(
     bands: &Bands,
     bytes: u64,
     t0: Instant,
+    t_offset: f64,
 ) -> Checkpoint {
     let results = accs
         .iter()
@@ -302,7 +495,7 @@ fn checkpoint(
     Checkpoint {
         bytes,
         log2_bytes: (bytes as f64).log2(),
-        seconds: t0.elapsed().as_secs_f64(),
+        seconds: t_offset + t0.elapsed().as_secs_f64(),
         results,
     }
 }

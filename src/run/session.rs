@@ -33,18 +33,37 @@ impl<'p> Session<'p> {
     /// at doubling lengths ([`super::progressive`]); the finished report, verdicts and exit
     /// status applied. A source that cannot be read progressively (or fails mid-run) is
     /// an error: nothing is written.
+    ///
+    /// `resume`: a state saved at a checkpoint of the same run (`run --resume`): its finished
+    /// sources are taken as they are and the source in progress goes on from there.
     pub fn run_progressive(
         self,
         opts: &super::progressive::Options,
+        run: &super::progressive::SavedRun,
+        resume: Option<&super::progressive::Saved>,
         observer: &dyn RunObserver,
     ) -> Result<Report> {
         let plan = self.plan;
         let mut report = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
         policy::record_gate(&mut report, &plan.gate);
         observer.begin(plan.sources.len() as u64);
-        for (i, g) in self.opened.into_iter().enumerate() {
+        let skip = resume.map_or(0, |r| r.done.len());
+        if let Some(r) = resume {
+            if skip >= plan.sources.len() {
+                return Err(Error::invalid(
+                    "run --resume",
+                    "the saved state has no source in progress",
+                ));
+            }
+            report.generators = r.done.clone();
+        }
+        for (i, g) in self.opened.into_iter().enumerate().skip(skip) {
             observer.source(&plan.sources[i].spec.canonical());
-            let row = super::progressive::run_source(plan, i, g, opts, &report, observer)?;
+            let start = super::progressive::Start {
+                resume: resume.filter(|_| i == skip),
+                run,
+            };
+            let row = super::progressive::run_source(plan, i, g, opts, &report, &start, observer)?;
             report.generators.push(row);
             observer.finished(i as u64 + 1);
         }
