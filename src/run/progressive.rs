@@ -15,9 +15,9 @@
 //! report is its outcome at the first checkpoint where it failed, else at the last one.
 //!
 //! False alarms: with the default bands a check is judged at every checkpoint, so a run to
-//! 2^33 bytes makes 9 looks at each of 7 checks (63 p-values, not independent): a good
-//! generator's chance of some FAIL is below 63·1e-10 ≈ 6·10^−9, of some *suspect* below
-//! 63·1e-3 ≈ 6 % (a suspect never stops a run).
+//! 2^33 bytes makes 9 looks at each of 6 checks (54 p-values, not independent): by the union
+//! bound a good generator's chance of some FAIL is below 54·1e-10 ≈ 5·10^−9, of some *suspect*
+//! below 54·1e-3 ≈ 5 % (a suspect never stops a run).
 
 use super::observer::RunObserver;
 use super::plan::RunPlan;
