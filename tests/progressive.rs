@@ -362,12 +362,7 @@ fn an_interrupted_progressive_run_reports_its_checkpoints() {
         assert!(t0.elapsed().as_secs() < 60, "no checkpoint written");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let k = std::process::Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(k.success());
+    signal(&child, "-INT");
     assert_eq!(child.wait().unwrap().code(), Some(130));
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -391,6 +386,16 @@ fn good_generators_pass_to_2_33_bytes() {
         assert_eq!(code, 0, "{g}: {j}");
         assert_eq!(j["generators"][0]["progression"]["bytes"], 1u64 << 33);
     }
+}
+
+/// Send `sig` (`-INT`, `-TERM`) to `child`.
+fn signal(child: &std::process::Child, sig: &str) {
+    let k = std::process::Command::new("kill")
+        .arg(sig)
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(k.success());
 }
 
 /// A report without what differs between two runs of the same work: timings and the
@@ -437,12 +442,7 @@ fn a_resumed_run_ends_with_the_uninterrupted_report() {
         assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
-    let k = std::process::Command::new("kill")
-        .arg("-TERM")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(k.success());
+    signal(&child, "-TERM");
     assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
     let cut: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap()).unwrap();

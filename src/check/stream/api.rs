@@ -71,3 +71,20 @@ pub(crate) fn count_from(v: &serde_json::Value, key: &str) -> Result<u64> {
         1,
     )?[0])
 }
+
+/// The outcome of a Pearson statistic `x` with `df` degrees of freedom over `words` words
+/// (the chi-square approximation; its regime is the caller's to check).
+pub(crate) fn chi_square_outcome(x: f64, df: f64, bands: &Bands, words: u64) -> Outcome {
+    let p = crate::stats::chi2::pvalue(df, x).unwrap_or(crate::stats::PValue::from_p(0.5));
+    let mut o = Outcome {
+        statistic: Some(crate::outcome::Statistic {
+            name: "chi2".into(),
+            value: x,
+        }),
+        ..Outcome::new(crate::outcome::Verdict::Info)
+    }
+    .with_p(p, bands)
+    .figure("df", df);
+    o.samples = words;
+    o
+}

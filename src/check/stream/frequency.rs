@@ -11,10 +11,10 @@
 //! ≥ 5 (n ≥ 5·2^k words). Both tails are judged (too even is as wrong as too uneven).
 //! Cost: one increment per word (a 512 KiB table for k = 16).
 
-use super::api::{Accumulator, count_from, counts_from, counts_json};
+use super::api::{Accumulator, chi_square_outcome, count_from, counts_from, counts_json};
 use crate::Result;
-use crate::outcome::{Outcome, Statistic, Verdict};
-use crate::stats::{Bands, PValue, chi2};
+use crate::outcome::Outcome;
+use crate::stats::Bands;
 use std::collections::BTreeMap;
 
 /// Which bits of the word are counted.
@@ -125,18 +125,7 @@ impl Accumulator for Frequency {
             })
             .sum::<f64>()
             / e;
-        let p = chi2::pvalue((cells - 1) as f64, x).unwrap_or(PValue::from_p(0.5));
-        let mut o = Outcome {
-            statistic: Some(Statistic {
-                name: "chi2".into(),
-                value: x,
-            }),
-            ..Outcome::new(Verdict::Info)
-        }
-        .with_p(p, bands)
-        .figure("df", cells - 1);
-        o.samples = self.words;
-        o
+        chi_square_outcome(x, (cells - 1) as f64, bands, self.words)
     }
 
     fn state(&self) -> serde_json::Value {

@@ -14,9 +14,9 @@
 //! cell expects ≥ 5 (the usual regime; ≈ 2·10^4 triples for 64-bit words).
 //! Cost: one `popcount`, a table lookup and every third word one increment.
 
-use super::api::{Accumulator, count_from, counts_from, counts_json};
+use super::api::{Accumulator, chi_square_outcome, count_from, counts_from, counts_json};
 use crate::Result;
-use crate::outcome::{Outcome, Statistic, Verdict};
+use crate::outcome::Outcome;
 use crate::stats::kernels::ln_factorial;
 use crate::stats::{Bands, chi2};
 use std::collections::BTreeMap;
@@ -140,19 +140,7 @@ impl Accumulator for WeightTuples {
             );
         }
         let x = chi2::statistic(&self.counts, &expected).expect("positive expected counts");
-        let p = chi2::pvalue((CELLS - 1) as f64, x).unwrap_or(crate::stats::PValue::from_p(0.5));
-        let mut o = Outcome {
-            statistic: Some(Statistic {
-                name: "chi2".into(),
-                value: x,
-            }),
-            ..Outcome::new(Verdict::Info)
-        }
-        .with_p(p, bands)
-        .figure("df", CELLS - 1)
-        .figure("bits", self.bits);
-        o.samples = self.words;
-        o
+        chi_square_outcome(x, (CELLS - 1) as f64, bands, self.words).figure("bits", self.bits)
     }
 
     fn state(&self) -> serde_json::Value {
