@@ -129,6 +129,55 @@ fn splitmix64_and_xoshiro_reference() {
 }
 
 #[test]
+fn lcg64prime_100000th_output_from_seed_1() {
+    // x ← 13891176665706064842·x mod 2^64 − 59 (L'Ecuyer 1999's multiplier for this modulus)
+    // from x_0 = 1: x_100000 = 3072923337735042611, the value SmokeRand's lcg64prime self-test
+    // states, and known_answers.py's exact arithmetic.
+    assert_eq!(
+        words("lcg64prime", 1, 100_000)[99_999],
+        3_072_923_337_735_042_611
+    );
+}
+
+#[test]
+fn lagged_fibonacci_known_answers() {
+    // known_answers.py: x_k = x_(k−r) + x_(k−s) mod 2^32 from the seeding the module states.
+    let w = words("lfib607", 1, 1000);
+    assert_eq!(w[..3], [7104118, 3539848993, 3614938827]);
+    assert_eq!(w[999], 656730794);
+    let w = words("lfib19937", 1, 30_000);
+    assert_eq!(w[..3], [3006650904, 2411472297, 1395947576]);
+    assert_eq!(w[29_999], 3470818761);
+}
+
+#[test]
+fn lcg128hi_and_mwc64x_known_answers() {
+    // known_answers.py: PCG's 128-bit multiplier and increment, high halves; Thomas's MWC64X.
+    assert_eq!(
+        words("lcg128hi", 1, 3),
+        [
+            3666298418617061414,
+            10626989209520861097,
+            5889763411789139913
+        ]
+    );
+    let w = words("mwc64x", 1, 1000);
+    assert_eq!(w[..3], [403206445, 1953694467, 2847833958]);
+    assert_eq!(w[999], 510302940);
+}
+
+#[test]
+fn splitmix64_is_a_native_64_bit_stream() {
+    // SplitMix64 is read as full 64-bit words (`next_u64`), the form in which its output is a
+    // bijection of its 64-bit state: what `birthday64` tests.
+    let g = GeneratorSpec::parse("splitmix64")
+        .unwrap()
+        .build(Seed::Exact(1))
+        .unwrap();
+    assert_eq!((g.bits(), g.range()), (64, (0, u64::MAX)));
+}
+
+#[test]
 fn trait_and_direct_calls_agree() {
     let mut direct = lcg::minstd(1);
     let via = words("minstd", 1, 1000);

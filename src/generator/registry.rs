@@ -7,7 +7,7 @@ use super::core::Generator;
 use super::seed::Seed;
 #[cfg(test)]
 use super::seed::SeedSpace;
-use super::{modern, mt, xorshift};
+use super::{lcg128, lfib, modern, mt, mwc, xorshift};
 use crate::Result;
 
 /// Every built-in generator, in the order `rngharness list` shows them.
@@ -286,6 +286,102 @@ pub const GENERATORS: &[BuiltIn] = &[
         equidistribution: None,
         build: |g, seed| {
             Ok(modern::boxed(xorshift::xoroshiro128plus(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "lcg64prime",
+        description: "LCG[2^64-59, 13891176665706064842, 0] (L'Ecuyer 1999's table); words are a \
+                      bijection of the state (fails birthday64)",
+        params: &[SEED],
+        bits: Some(64),
+        seed_bits: 64,
+        period: None,
+        lcg: Some(LcgDef::Fixed {
+            m: (1 << 64) - 59,
+            a: 13891176665706064842,
+            c: 0,
+        }),
+        equidistribution: None,
+        build: lcg,
+    },
+    BuiltIn {
+        name: "lcg128hi",
+        description: "128-bit LCG (PCG's multiplier and increment), its high 64 bits",
+        params: &[SEED],
+        bits: Some(64),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^128",
+            log2: 128.0,
+            source: "Hull–Dobell: the increment is odd and the multiplier ≡ 1 mod 4",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(lcg128::Lcg128High::new(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "lfib607",
+        description: "additive lagged Fibonacci LFib(607, 273, +) mod 2^32 (known weak: \
+                      three-term relation)",
+        params: &[SEED],
+        bits: Some(32),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^31 (2^607 - 1)",
+            log2: 638.0,
+            source: "Brent 1994: x^607 + x^273 + 1 is primitive and a starting word is odd",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(lfib::LaggedFibonacci::lfib607(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "lfib19937",
+        description: "additive lagged Fibonacci LFib(19937, 9842, +) mod 2^32 (large lags)",
+        params: &[SEED],
+        bits: Some(32),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "2^31 (2^19937 - 1)",
+            log2: 19968.0,
+            source: "Brent 1994: x^19937 + x^9842 + 1 is primitive (Kumada et al. 2000) and a \
+                     starting word is odd",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(lfib::LaggedFibonacci::lfib19937(
+                seed.within(g.generator().seed_bits, g.name())?,
+            )))
+        },
+    },
+    BuiltIn {
+        name: "mwc64x",
+        description: "Thomas's MWC64X: multiply-with-carry, A = 4294883355, output x xor c, \
+                      32-bit words",
+        params: &[SEED],
+        bits: Some(32),
+        seed_bits: 64,
+        period: Some(DocumentedPeriod {
+            text: "4294883355 * 2^31 - 1",
+            log2: 62.999972,
+            source: "Thomas 2011: p = A·2^32 − 1 and (p − 1)/2 are prime, so 2^32 has order \
+                     (p − 1)/2 modulo p",
+        }),
+        lcg: None,
+        equidistribution: None,
+        build: |g, seed| {
+            Ok(modern::boxed(mwc::Mwc64x::new(
                 seed.within(g.generator().seed_bits, g.name())?,
             )))
         },
