@@ -59,6 +59,7 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("smoke", include_str!("profiles/smoke.toml")),
     ("standard", include_str!("profiles/standard.toml")),
     ("deep", include_str!("profiles/deep.toml")),
+    ("birthday64", include_str!("profiles/birthday64.toml")),
 ];
 
 /// The profile used when none is named.

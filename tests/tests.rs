@@ -5,6 +5,7 @@ mod battery;
 mod battery_structure;
 mod battery_uniformity;
 mod bench_scenes;
+mod birthday64;
 mod calibration;
 mod chi2;
 mod cli;

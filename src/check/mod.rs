@@ -11,6 +11,7 @@
 
 pub mod api;
 pub mod battery;
+pub mod birthday64;
 pub mod bits;
 pub mod chi_square;
 pub mod classic;

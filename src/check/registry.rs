@@ -7,8 +7,8 @@
 use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
 use super::{
-    chi_square, classic, collision, cycle, interstream, ks, lattice, linear, period, sampler,
-    serial,
+    birthday64, chi_square, classic, collision, cycle, interstream, ks, lattice, linear, period,
+    sampler, serial,
 };
 use crate::{Error, Result};
 
@@ -22,6 +22,7 @@ const FAMILIES: &[&[CheckInfo]] = &[
     serial::CATALOG,
     classic::CATALOG,
     collision::CATALOG,
+    birthday64::CATALOG,
     linear::CATALOG,
     interstream::CATALOG,
     sampler::CATALOG,
