@@ -231,3 +231,109 @@ fn every_built_in_profile_builds() {
         }
     }
 }
+
+/// The parameters of a check that set its sample size: a stronger profile may raise them.
+/// Every other parameter (bits s, r, d, t, k, l, bit, the sampler, the view) names *which*
+/// test it is and must be equal.
+const SIZE_PARAMS: &[&str] = &["n", "N", "bits", "budget", "dims"];
+
+/// A check of a profile as it is built: its id and its recorded parameters (defaults filled
+/// in, the view included).
+fn built_checks(profile: &str) -> Vec<(String, std::collections::BTreeMap<String, String>)> {
+    let p = rngharness::profile::Profile::built_in(profile).unwrap();
+    p.build_checks()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let params = c
+                .params()
+                .into_iter()
+                .map(|(k, v)| (k, v.as_str().map_or_else(|| v.to_string(), str::to_string)))
+                .collect();
+            (c.id().to_string(), params)
+        })
+        .collect()
+}
+
+/// A size parameter as a number (`N` defaults to one replication).
+fn size(params: &std::collections::BTreeMap<String, String>, key: &str) -> u128 {
+    params.get(key).map_or(1, |v| {
+        rngharness::spec::parse_number(v, key).unwrap_or_else(|e| panic!("{key} = {v}: {e}"))
+    })
+}
+
+/// Whether `strong` is the check `weak` at least at its sample size: the same id, the same
+/// parameters apart from the sizes, and every size at least as large.
+fn covers(
+    strong: &(String, std::collections::BTreeMap<String, String>),
+    weak: &(String, std::collections::BTreeMap<String, String>),
+) -> bool {
+    let same = |k: &String| !SIZE_PARAMS.contains(&k.as_str());
+    strong.0 == weak.0
+        && strong
+            .1
+            .iter()
+            .filter(|(k, _)| same(k))
+            .eq(weak.1.iter().filter(|(k, _)| same(k)))
+        && SIZE_PARAMS
+            .iter()
+            .all(|k| size(&strong.1, k) >= size(&weak.1, k))
+}
+
+#[test]
+fn profiles_nest_smoke_standard_deep() {
+    // Each profile is at least as strong as the one before on every defect: every check of
+    // the weaker appears in the stronger with at least its sample size and the same view
+    // (`covers`), so a generator that fails a check of `smoke` meets that check again, at
+    // least as large, in `standard` and in `deep`.
+    for pair in ["smoke", "standard", "deep"].windows(2) {
+        let (weak, strong) = (built_checks(pair[0]), built_checks(pair[1]));
+        let missing: Vec<_> = weak
+            .iter()
+            .filter(|w| !strong.iter().any(|s| covers(s, w)))
+            .collect();
+        assert!(
+            missing.is_empty(),
+            "{} lacks these checks of {} at their size: {missing:#?}",
+            pair[1],
+            pair[0]
+        );
+    }
+}
+
+#[test]
+fn the_nesting_rule_tells_sizes_from_shapes() {
+    let c = |id: &str, kv: &[(&str, &str)]| {
+        (
+            id.to_string(),
+            kv.iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect::<std::collections::BTreeMap<_, _>>(),
+        )
+    };
+    let weak = c("gap", &[("n", "200000"), ("s", "8"), ("r", "22")]);
+    assert!(covers(
+        &c(
+            "gap",
+            &[("n", "1000000"), ("s", "8"), ("r", "22"), ("N", "4")]
+        ),
+        &weak
+    ));
+    assert!(!covers(
+        &c("gap", &[("n", "100000"), ("s", "8"), ("r", "22")]),
+        &weak
+    ));
+    assert!(!covers(
+        &c("gap", &[("n", "1000000"), ("s", "8"), ("r", "20")]),
+        &weak
+    ));
+    assert!(!covers(
+        &c("poker", &[("n", "1000000"), ("s", "8"), ("r", "22")]),
+        &weak
+    ));
+    let folded = c("matrix-rank", &[("n", "400"), ("view", "fold=1")]);
+    assert!(!covers(
+        &c("matrix-rank", &[("n", "1000"), ("view", "fold=8")]),
+        &folded
+    ));
+}
