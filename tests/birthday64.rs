@@ -248,3 +248,46 @@ fn birthday64_profile_size() {
     assert!(o.verdict != Verdict::Fail, "{o:?}");
     assert!(figure(&o, "lambda") > 23.1);
 }
+
+#[test]
+#[cfg(unix)]
+fn an_interrupted_run_removes_its_bucket_files() {
+    use std::time::{Duration, Instant};
+    // A draw of 2^36 words takes minutes: SIGTERM arrives while the bucket directory exists,
+    // and the run exits with 143 having removed it (its process exit runs no destructor).
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let mut child = crate::common::bin()
+        .env("TMPDIR", tmp.path())
+        .current_dir(out.path())
+        .args([
+            "run",
+            "splitmix64",
+            "--check",
+            "birthday64:n=2^36,e=10",
+            "--json",
+            "r.json",
+            "--no-progress",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_dir(tmp.path()).unwrap().next().is_none() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no bucket directory"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let k = std::process::Command::new("kill")
+        .arg("-TERM")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(k.success());
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}

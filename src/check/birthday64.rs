@@ -34,7 +34,8 @@
 //!
 //! **Memory and disk**: the kept words do not fit in memory, so they are written to 2^b
 //! bucket files by the top b bits of their width, in a temporary directory under the system's (`TMPDIR`),
-//! removed when the check ends (also on an error); each bucket is then read back, sorted and
+//! removed when the check ends (also on an error, and when SIGINT or SIGTERM ends the run);
+//! each bucket is then read back, sorted and
 //! its runs of equal values counted. b is the smallest number of top bits for which a bucket
 //! of its expected size plus 10 standard deviations fits in `mem` bytes; memory is about
 //! `mem` plus 64 KiB of write buffer per bucket. A run that keeps far more words than its
@@ -53,6 +54,7 @@ use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Read, Write};
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 /// The checks of this module.
 pub const CATALOG: &[CheckInfo] = &[CheckInfo {
@@ -188,6 +190,19 @@ pub fn equal_pairs(sorted: &[u64]) -> u64 {
     pairs
 }
 
+/// The bucket directories of the checks running now, so that an interrupted run can remove
+/// them before it exits ([`remove_scratch`]): `std::process::exit` runs no destructor.
+static SCRATCH: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Remove the bucket directories of every `birthday64` check still running (the command
+/// line calls it when SIGINT or SIGTERM ends a run, just before it exits).
+pub fn remove_scratch() {
+    let dirs = std::mem::take(&mut *SCRATCH.lock().unwrap_or_else(|e| e.into_inner()));
+    for d in dirs {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
 /// The kept words of a draw, by bucket, on disk.
 struct Buckets {
     dir: tempfile::TempDir,
@@ -220,6 +235,10 @@ impl Buckets {
             })?;
             files.push(BufWriter::with_capacity(WRITE_BUFFER, f));
         }
+        SCRATCH
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(dir.path().to_path_buf());
         Ok(Buckets {
             dir,
             files,
@@ -305,6 +324,14 @@ impl Buckets {
             ));
         }
         Ok(())
+    }
+}
+
+impl Drop for Buckets {
+    /// The directory is removed by its own destructor; it is no longer scratch to clean up.
+    fn drop(&mut self) {
+        let mut dirs = SCRATCH.lock().unwrap_or_else(|e| e.into_inner());
+        dirs.retain(|d| d != self.dir.path());
     }
 }
 

@@ -209,6 +209,7 @@ impl Writer {
     fn interrupted(&self, signal: i32) -> ! {
         self.interrupting.store(true, Ordering::SeqCst);
         stream::end_children();
+        rngharness::check::birthday64::remove_scratch();
         let code = u8::try_from(128 + signal).unwrap_or(130);
         let name = if signal == signal_hook::consts::SIGTERM {
             "SIGTERM"
