@@ -252,17 +252,43 @@ impl schemars::JsonSchema for PValue {
     }
 }
 
+/// The natural log whose serialized form was `log10` (and, when given, whose `exp` was
+/// `value`): `log10 · ln 10` is within a few ulps of it, so the neighbours up to 4 ulps away
+/// are tried for the one the serializer maps to exactly these numbers. A value read back
+/// from a report therefore writes the same digits again (`merge` copies rows through it);
+/// with none matching, the nearest product is taken (an error of at most a few ulps).
+fn ln_of_log10(log10: f64, value: Option<f64>) -> f64 {
+    let base = log10 * std::f64::consts::LN_10;
+    let step = |x: f64, k: i64| -> f64 {
+        if !x.is_finite() || x == 0.0 {
+            return x;
+        }
+        // Adjacent doubles of one sign are adjacent integers of their bit patterns.
+        f64::from_bits(x.to_bits().wrapping_add_signed(k))
+    };
+    let writes_back = |c: f64| c / std::f64::consts::LN_10 == log10;
+    let candidates = [0, -1, 1, -2, 2, -3, 3, -4, 4].map(|k| step(base, k));
+    candidates
+        .iter()
+        .copied()
+        .find(|&c| writes_back(c) && value.is_none_or(|v| c.exp() == v))
+        .or_else(|| candidates.iter().copied().find(|&c| writes_back(c)))
+        .unwrap_or(base)
+}
+
 impl<'de> Deserialize<'de> for PValue {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let j = PValueJson::deserialize(d)?;
-        let ln10 = std::f64::consts::LN_10;
-        let ln_p = j.log10_p.map(|l| l * ln10).unwrap_or(j.p.ln());
+        let ln_p = j
+            .log10_p
+            .map(|l| ln_of_log10(l, Some(j.p)))
+            .unwrap_or(j.p.ln());
         if let Some(lower) = j.log10_p_lower {
-            return Ok(PValue::from_discrete_tails(ln_p, lower * ln10));
+            return Ok(PValue::from_discrete_tails(ln_p, ln_of_log10(lower, None)));
         }
         let ln_q = j
             .log10_one_minus_p
-            .map(|l| l * ln10)
+            .map(|l| ln_of_log10(l, None))
             .unwrap_or((-j.p).ln_1p());
         Ok(PValue::from_ln_tails(ln_p, ln_q))
     }
@@ -425,5 +451,29 @@ mod tests {
         let h = holm(&[PValue::from_p(0.3), PValue::from_p(0.3)]);
         assert!(close(h[0].p(), 0.5, 1e-15) && close(h[1].p(), 0.5, 1e-15));
         assert!(holm(&[]).is_empty());
+    }
+
+    #[test]
+    fn a_value_read_back_writes_the_same_numbers() {
+        // Logs spread over the whole range, both kinds: serialize, read, serialize again.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for i in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+            let ln_p = -(u * 50.0).exp2() * 1e-3;
+            let ln_q = ln_one_minus_exp(ln_p);
+            let v = if i % 2 == 0 {
+                PValue::from_ln_tails(ln_p, ln_q)
+            } else {
+                PValue::from_discrete_tails(ln_p, ln_q * 0.5)
+            };
+            let once = serde_json::to_string(&v).unwrap();
+            let back: PValue = serde_json::from_str(&once).unwrap();
+            // A zero's sign is not kept (the tails are clamped with `min(0)`).
+            let again = serde_json::to_string(&back).unwrap().replace("-0.0", "0.0");
+            assert_eq!(again, once.replace("-0.0", "0.0"), "ln p = {ln_p}");
+        }
     }
 }
