@@ -44,6 +44,7 @@ pub mod sampler;
 pub mod scene;
 pub mod spec;
 pub mod stats;
+pub mod tally;
 pub mod theory;
 pub mod warp_test;
 

@@ -8,6 +8,7 @@
 //! not run.
 
 use crate::stats::{Band, Bands, PValue};
+use crate::tally::Tally;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -91,6 +92,10 @@ pub struct Outcome {
     /// Remarks for the reader.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// The additive counts behind the result, kept by a shard of a sharded run so that
+    /// `merge` can add them up and judge the sum once (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tally: Option<Tally>,
 }
 
 impl Outcome {
@@ -103,6 +108,7 @@ impl Outcome {
             figures: BTreeMap::new(),
             samples: 0,
             notes: Vec::new(),
+            tally: None,
         }
     }
 

@@ -31,7 +31,7 @@ fn committed_schemas_are_current() {
 }
 
 /// Whether Debian's Python with `jsonschema` is there (loudly not, unless required).
-fn validator() -> bool {
+pub fn validator() -> bool {
     let ok = std::process::Command::new("/usr/bin/python3")
         .args(["-c", "import jsonschema"])
         .output()
@@ -50,7 +50,7 @@ fn validator() -> bool {
 }
 
 /// Validate `doc` against the schema of its own `kind`; the errors, if any.
-fn errors(doc: &Value) -> Vec<String> {
+pub fn errors(doc: &Value) -> Vec<String> {
     use std::io::Write as _;
     let kind = doc["kind"].as_str().expect("every document has a kind");
     let schema = root().join(format!("schema/{kind}.schema.json"));

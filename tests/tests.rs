@@ -30,6 +30,7 @@ mod reference_values;
 mod samplers;
 mod scenes;
 mod schema;
+mod shard;
 mod spectral;
 mod streams;
 mod theory;

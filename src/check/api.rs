@@ -12,6 +12,7 @@ use crate::generator::draw::StreamNeed;
 use crate::outcome::Outcome;
 use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
+use crate::tally::Tally;
 use std::collections::BTreeMap;
 
 /// What a check is given to run.
@@ -84,6 +85,55 @@ pub trait Check: Send + Sync {
 
     /// Run the check.
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome>;
+
+    /// For an *additive* check — one whose statistic is a function of counts that are sums
+    /// over disjoint units of its stream (cells of a chi-square, ranks of matrices) — how its
+    /// stream of one run on `g` divides into units: shard i of N counts units
+    /// [i·units/N, (i+1)·units/N), which start `words_per_unit` words apart, and the shards'
+    /// tallies add up to the one-run tally exactly. `None` (the default): not additive here
+    /// (replications, a unit that is not a whole number of words, a statistic such as a KS
+    /// distance or a collision count between units).
+    fn split(&self, _g: &mut dyn Generator) -> Option<Split> {
+        None
+    }
+
+    /// Count `units` units from the generator as it is (an additive check only): the tally,
+    /// or the outcome that ends the check first (skipped, not run for lack of words).
+    fn count(&self, _input: &mut CheckInput<'_>, _units: u64) -> Result<Counted> {
+        Err(crate::Error::Other(format!(
+            "check {}: not additive",
+            self.id()
+        )))
+    }
+
+    /// The outcome of a tally (an additive check only), the same function [`run`](Self::run)
+    /// applies to the tally of its one stretch: so a sum of shards' tallies is judged exactly
+    /// as one run of all the data. `input.generator` gives the word format only; no word is
+    /// drawn.
+    fn judge(&self, _input: &mut CheckInput<'_>, _tally: &Tally) -> Result<Outcome> {
+        Err(crate::Error::Other(format!(
+            "check {}: not additive",
+            self.id()
+        )))
+    }
+}
+
+/// How an additive check's stream divides into units ([`Check::split`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Split {
+    /// Units in one run.
+    pub units: u64,
+    /// Words of the check's generator per unit.
+    pub words_per_unit: u64,
+}
+
+/// What [`Check::count`] found.
+#[derive(Debug, Clone)]
+pub enum Counted {
+    /// The counts.
+    Tally(Tally),
+    /// An outcome that ends the check before it has counts (skipped, not run).
+    Done(Outcome),
 }
 
 /// A check's constructor: from its parameters (every key must be used), or an error naming

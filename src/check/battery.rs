@@ -8,12 +8,13 @@
 //! any is outside the pass band again, pass if all pass) is the verdict policy's
 //! (`run::policy::settle_replications`).
 
-use super::api::{Check, CheckInput, NoProgress, Progress};
+use super::api::{Check, CheckInput, Counted, NoProgress, Progress, Split};
 use crate::Result;
+use crate::generator::core::skip;
 use crate::generator::draw::{StreamNeed, derive_seed};
 use crate::generator::{Generator, Seed};
 use crate::outcome::{Outcome, Verdict};
-use crate::report::{CheckReport, GeneratorReport, Replication};
+use crate::report::{CheckReport, CheckShard, GeneratorReport, MergeRule, Replication, ShardMark};
 use crate::spec::GeneratorSpec;
 use crate::stats::Bands;
 use rayon::prelude::*;
@@ -30,6 +31,8 @@ pub struct BatteryOptions<'a> {
     pub replicate: u32,
     /// Run the checks of a seedable generator in parallel.
     pub parallel: bool,
+    /// This run's share of a sharded run (`run --shard i/N`), if it is one.
+    pub shard: Option<ShardMark>,
 }
 
 impl Default for BatteryOptions<'_> {
@@ -39,6 +42,7 @@ impl Default for BatteryOptions<'_> {
             progress: &NoProgress,
             replicate: 0,
             parallel: true,
+            shard: None,
         }
     }
 }
@@ -58,6 +62,33 @@ fn outcome_of(check: &dyn Check, input: &mut CheckInput<'_>) -> Outcome {
     }
 }
 
+/// How a sharded run shares one check of a seedable source.
+#[derive(Debug, Clone, Copy)]
+enum Share {
+    /// Additive: every shard counts its units.
+    Split(Split),
+    /// Run whole by this shard.
+    Whole(u32),
+}
+
+/// Count `units` units of an additive check and judge them alone, keeping the tally on the
+/// outcome for `merge`; an error or an early end is the row's outcome.
+fn counted_outcome(check: &dyn Check, input: &mut CheckInput<'_>, units: u64) -> Outcome {
+    let judged = check.count(input, units).and_then(|c| match c {
+        Counted::Done(o) => Ok(o),
+        Counted::Tally(t) => {
+            let mut o = check.judge(input, &t)?;
+            o.tally = Some(t);
+            Ok(o)
+        }
+    });
+    judged.unwrap_or_else(|e| {
+        Outcome::new(Verdict::Error {
+            message: e.to_string(),
+        })
+    })
+}
+
 impl Battery {
     /// The most words any check draws: the run's sample budget.
     pub fn run_samples(&self) -> u64 {
@@ -66,6 +97,133 @@ impl Battery {
             .map(|c| c.words_needed())
             .max()
             .unwrap_or(0)
+    }
+
+    /// How a sharded run shares each check of a seedable source (read off `g`, the source at
+    /// the run seed, without drawing from it): an additive check is split by units in every
+    /// shard; every other check goes whole to one shard, the checks taken by decreasing
+    /// words needed, each to the shard with the fewest words so far (ties to the lowest
+    /// index) — deterministic, so every shard computes the same assignment.
+    fn shares(&self, g: &mut dyn Generator, count: u32) -> Vec<Share> {
+        let mut shares: Vec<Share> = self
+            .checks
+            .iter()
+            .map(|c| match c.split(g) {
+                Some(split) => Share::Split(split),
+                None => Share::Whole(0),
+            })
+            .collect();
+        let mut whole: Vec<usize> = (0..shares.len())
+            .filter(|&i| matches!(shares[i], Share::Whole(_)))
+            .collect();
+        whole.sort_by_key(|&i| (std::cmp::Reverse(self.checks[i].words_needed()), i));
+        let mut load = vec![0u64; count as usize];
+        for i in whole {
+            let (k, _) = load
+                .iter()
+                .enumerate()
+                .min_by_key(|&(k, &l)| (l, k))
+                .expect("at least one shard");
+            load[k] = load[k].saturating_add(self.checks[i].words_needed().max(1));
+            shares[i] = Share::Whole(k as u32);
+        }
+        shares
+    }
+
+    /// Shard `shard.index` of an additive check on a seedable source: its units
+    /// [i·u/N, (i+1)·u/N) of the check's one-run stream, reached by a jump or by discarding,
+    /// counted, judged alone, with the tally kept for `merge`.
+    fn run_split(
+        &self,
+        check: &dyn Check,
+        split: Split,
+        spec: &GeneratorSpec,
+        seed: u64,
+        opts: &BatteryOptions<'_>,
+        shard: ShardMark,
+    ) -> CheckReport {
+        let t0 = Instant::now();
+        let used = derive_seed(seed, &check.seed_key());
+        let (i, n) = (shard.index.unwrap_or(0) as u128, shard.count as u128);
+        let start = (split.units as u128 * i / n) as u64;
+        let end = (split.units as u128 * (i + 1) / n) as u64;
+        let mut advance = None;
+        let outcome = match spec.build(Seed::Derived(used)) {
+            Err(e) => Outcome::new(Verdict::Error {
+                message: e.to_string(),
+            }),
+            Ok(mut g) => {
+                let (how, _) = skip(g.as_mut(), start.saturating_mul(split.words_per_unit));
+                advance = Some(how.to_string());
+                let mut input = CheckInput {
+                    spec,
+                    generator: g.as_mut(),
+                    seed: Some(used),
+                    run_samples: self.run_samples(),
+                    bands: opts.bands,
+                    progress: opts.progress,
+                };
+                counted_outcome(check, &mut input, end - start)
+            }
+        };
+        CheckReport {
+            id: check.id().to_string(),
+            params: check.params(),
+            seed: Some(used),
+            seed_kind: "derived".to_string(),
+            outcome,
+            seconds: t0.elapsed().as_secs_f64(),
+            replications: Vec::new(),
+            adjusted_p: None,
+            shard: Some(CheckShard {
+                rule: MergeRule::Sum,
+                units: Some([start, end]),
+                advance,
+                owner: None,
+            }),
+        }
+    }
+
+    /// One check's row in shard `shard` of a seedable source.
+    fn run_share(
+        &self,
+        check: &dyn Check,
+        share: Share,
+        spec: &GeneratorSpec,
+        seed: u64,
+        opts: &BatteryOptions<'_>,
+        shard: ShardMark,
+    ) -> CheckReport {
+        match share {
+            Share::Split(split) => self.run_split(check, split, spec, seed, opts, shard),
+            Share::Whole(owner) => {
+                let mut r = if Some(owner) == shard.index {
+                    self.run_seeded(check, spec, seed, opts)
+                } else {
+                    CheckReport {
+                        id: check.id().to_string(),
+                        params: check.params(),
+                        seed: None,
+                        seed_kind: "none".to_string(),
+                        outcome: Outcome::skipped(format!(
+                            "runs whole in shard {owner} of {}",
+                            shard.count
+                        )),
+                        seconds: 0.0,
+                        replications: Vec::new(),
+                        adjusted_p: None,
+                        shard: None,
+                    }
+                };
+                r.shard = Some(CheckShard {
+                    rule: MergeRule::Whole,
+                    units: None,
+                    advance: None,
+                    owner: Some(owner),
+                });
+                r
+            }
+        }
     }
 
     /// Run one check of a seedable generator on its own fresh generator.
@@ -128,6 +286,7 @@ impl Battery {
             seconds: t0.elapsed().as_secs_f64(),
             replications,
             adjusted_p: None,
+            shard: None,
         }
     }
 
@@ -161,10 +320,17 @@ impl Battery {
             as_expected: None,
         };
         if seedable {
+            let shares = opts.shard.map(|s| self.shares(shared.as_mut(), s.count));
             let slots: Mutex<(Vec<Option<CheckReport>>, _)> =
                 Mutex::new((vec![None; self.checks.len()], after));
             let one = |i: usize| {
-                let r = self.run_seeded(self.checks[i].as_ref(), spec, seed, opts);
+                let check = self.checks[i].as_ref();
+                let r = match (&shares, opts.shard) {
+                    (Some(shares), Some(shard)) => {
+                        self.run_share(check, shares[i], spec, seed, opts, shard)
+                    }
+                    _ => self.run_seeded(check, spec, seed, opts),
+                };
                 let mut guard = slots.lock().unwrap_or_else(|e| e.into_inner());
                 guard.0[i] = Some(r);
                 let mut partial = report.clone();
@@ -184,17 +350,21 @@ impl Battery {
         let run_samples = self.run_samples();
         for check in &self.checks {
             let t0 = Instant::now();
-            let outcome = outcome_of(
-                check.as_ref(),
-                &mut CheckInput {
-                    spec,
-                    generator: shared.as_mut(),
-                    seed: None,
-                    run_samples,
-                    bands: opts.bands,
-                    progress: opts.progress,
-                },
-            );
+            // A shard of a stream (a byte range of a file): an additive check keeps its
+            // counts for `merge` to add; any other is merged by a second-level test.
+            let split = opts.shard.and_then(|_| check.split(shared.as_mut()));
+            let mut input = CheckInput {
+                spec,
+                generator: shared.as_mut(),
+                seed: None,
+                run_samples,
+                bands: opts.bands,
+                progress: opts.progress,
+            };
+            let outcome = match split {
+                Some(split) => counted_outcome(check.as_ref(), &mut input, split.units),
+                None => outcome_of(check.as_ref(), &mut input),
+            };
             report.checks.push(CheckReport {
                 id: check.id().to_string(),
                 params: check.params(),
@@ -204,6 +374,16 @@ impl Battery {
                 seconds: t0.elapsed().as_secs_f64(),
                 replications: Vec::new(),
                 adjusted_p: None,
+                shard: opts.shard.map(|_| CheckShard {
+                    rule: if split.is_some() {
+                        MergeRule::Sum
+                    } else {
+                        MergeRule::SecondLevel
+                    },
+                    units: None,
+                    advance: None,
+                    owner: None,
+                }),
             });
             after(&report);
         }
@@ -220,6 +400,7 @@ impl Battery {
                 seconds: 0.0,
                 replications: Vec::new(),
                 adjusted_p: None,
+                shard: None,
             });
             after(&report);
         }

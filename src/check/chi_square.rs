@@ -35,14 +35,17 @@
 //! Reference: Knuth, TAOCP vol. 2, §3.3.2 A (equidistribution) and §3.3.1 (chi-square);
 //! L'Ecuyer & Simard, TestU01 (2007), `sknuth`/`smultin` conventions for r and s.
 
-use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::api::{
+    CLASSICAL_TEST, Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed,
+};
 use super::bits::{Bits, KeyStream};
 use super::params::CheckParams;
 use super::second_level::{self, Step};
-use crate::generator::BATCH;
 use crate::generator::draw::Drawn;
+use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::{PValue, chi2};
+use crate::tally::Tally;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -133,10 +136,10 @@ pub fn pearson_pvalue(df: f64, x: f64, total: u64, cells: u64) -> Result<PValue>
 }
 
 /// X² of counts that all expect `e` (no pooling), computed in one pass.
-pub fn equal_cells_statistic(counts: &[u32], e: f64) -> f64 {
+pub fn equal_cells_statistic<C: Copy + Into<u64>>(counts: &[C], e: f64) -> f64 {
     let mut s = 0.0;
     for &c in counts {
-        let d = c as f64 - e;
+        let d = c.into() as f64 - e;
         s += d * d;
     }
     s / e
@@ -231,12 +234,19 @@ impl FrequencyCheck {
         Ok(())
     }
 
-    fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32]) -> Result<Step> {
+    /// Count `n` values into `counts` (zeroed first); `Some(step)` when the stream ended
+    /// first.
+    fn count_values(
+        &self,
+        s: &mut KeyStream<'_>,
+        counts: &mut [u32],
+        n: u64,
+    ) -> Result<Option<Step>> {
         counts.iter_mut().for_each(|c| *c = 0);
         let keys = s.keys();
         let start = s.drawn();
         let (d, bits) = (self.d, keys.key_bits);
-        let mut left = self.n;
+        let mut left = n;
         while left > 0 {
             let want = left.min(BATCH as u64);
             let batch = s.next(want)?;
@@ -253,16 +263,28 @@ impl FrequencyCheck {
             }
             left -= got;
             if got < want {
-                return Ok(short(self.n, s.drawn() - start));
+                return Ok(Some(short(n, s.drawn() - start)));
             }
         }
-        let e = self.n as f64 / d as f64;
+        Ok(None)
+    }
+
+    /// One replication's result from its counts of `n` values, read from `samples` words.
+    fn judge_counts<C: Copy + Into<u64>>(
+        &self,
+        keys: Bits,
+        counts: &[C],
+        n: u64,
+        samples: u64,
+    ) -> Result<Step> {
+        let d = self.d;
+        let e = n as f64 / d as f64;
         let x = equal_cells_statistic(counts, e);
         let df = (d - 1) as f64;
-        let p = pearson_pvalue(df, x, self.n, d)?;
-        let (min, max) = counts
-            .iter()
-            .fold((u32::MAX, 0), |(a, b), &c| (a.min(c), b.max(c)));
+        let p = pearson_pvalue(df, x, n, d)?;
+        let (min, max) = counts.iter().fold((u64::MAX, 0), |(a, b), &c| {
+            (a.min(c.into()), b.max(c.into()))
+        });
         let o = Outcome::new(Verdict::Info)
             .figure("chi2", x)
             .figure("df", df)
@@ -270,7 +292,15 @@ impl FrequencyCheck {
             .figure("min_count", min)
             .figure("max_count", max)
             .figure("bits", keys.describe(d));
-        Ok(chi2_done(o, x, p, s.drawn() - start, df))
+        Ok(chi2_done(o, x, p, samples, df))
+    }
+
+    fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32]) -> Result<Step> {
+        let start = s.drawn();
+        if let Some(stop) = self.count_values(s, counts, self.n)? {
+            return Ok(stop);
+        }
+        self.judge_counts(s.keys(), counts, self.n, s.drawn() - start)
     }
 }
 
@@ -301,6 +331,56 @@ impl Check for FrequencyCheck {
         let mut counts = vec![0u32; self.d as usize];
         second_level::run_replicated(self.reps, &input.bands, |_| self.once(&mut s, &mut counts))
     }
+
+    /// One value per word: additive when there is one replication.
+    fn split(&self, g: &mut dyn Generator) -> Option<Split> {
+        (self.reps == 1 && Bits::fraction(&*g, self.r, self.d).is_ok()).then_some(Split {
+            units: self.n,
+            words_per_unit: 1,
+        })
+    }
+
+    fn count(&self, input: &mut CheckInput<'_>, units: u64) -> Result<Counted> {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
+            Ok(k) => k,
+            Err(reason) => return Ok(Counted::Done(Outcome::skipped(reason))),
+        };
+        let mut s = KeyStream::new(input.generator, keys);
+        let mut counts = vec![0u32; self.d as usize];
+        if let Some(stop) = self.count_values(&mut s, &mut counts, units)? {
+            return Ok(Counted::Done(second_level::judge_single(
+                stop,
+                &input.bands,
+            )));
+        }
+        Ok(Counted::Tally(Tally {
+            units,
+            words: s.drawn(),
+            cells: counts.iter().map(|&c| c as u64).collect(),
+            extra: Default::default(),
+        }))
+    }
+
+    fn judge(&self, input: &mut CheckInput<'_>, tally: &Tally) -> Result<Outcome> {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
+            Ok(k) => k,
+            Err(reason) => return Ok(Outcome::skipped(reason)),
+        };
+        check_cells(self.id(), tally, self.d)?;
+        let step = self.judge_counts(keys, &tally.cells, tally.units, tally.words)?;
+        Ok(second_level::judge_single(step, &input.bands))
+    }
+}
+
+/// A tally of `cells` cells for check `id`, or an error naming the mismatch.
+pub fn check_cells(id: &str, tally: &Tally, cells: u64) -> Result<()> {
+    if tally.cells.len() as u64 != cells {
+        return Err(Error::invalid(
+            format!("{id}: tally"),
+            format!("has {} cells, the check counts {cells}", tally.cells.len()),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -41,13 +41,18 @@
 //! `sknuth_Gap`, `sknuth_SimpPoker`, `sknuth_CouponCollector`, `sknuth_MaxOft`,
 //! `sknuth_Permutation`.
 
-use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::api::{
+    CLASSICAL_TEST, Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed,
+};
 use super::bits::{Bits, KeyStream};
-use super::chi_square::{MAX_CELLS, MIN_EXPECTED, chi2_done, pearson, r_param, reps_param, short};
+use super::chi_square::{
+    MAX_CELLS, MIN_EXPECTED, check_cells, chi2_done, pearson, r_param, reps_param, short,
+};
 use super::params::CheckParams;
 use super::second_level::{self, Step};
-use crate::generator::BATCH;
+use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Verdict};
+use crate::tally::Tally;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -319,10 +324,19 @@ impl ClassicCheck {
         }
     }
 
-    fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32], scratch: &mut [u32]) -> Result<Step> {
+    /// Count `n` units (gaps, hands, segments, groups) into `counts` (zeroed first) and the
+    /// named additive counts; `Err(step)` when the check ends first (the stream ran out, the
+    /// word budget of gap or coupon was spent).
+    fn count_into(
+        &self,
+        s: &mut KeyStream<'_>,
+        counts: &mut [u32],
+        scratch: &mut [u32],
+        n: u64,
+    ) -> Result<std::result::Result<Vec<(&'static str, u64)>, Step>> {
         counts.iter_mut().for_each(|c| *c = 0);
         let start = s.drawn();
-        let mut extra: Vec<(&'static str, serde_json::Value)> = Vec::new();
+        let mut extra: Vec<(&'static str, u64)> = Vec::new();
         let budget = self.words_per_rep();
         match self.kind {
             Kind::Gap => {
@@ -336,7 +350,7 @@ impl ClassicCheck {
                 while left > 0 {
                     let drawn = s.drawn() - start;
                     if drawn >= budget {
-                        return Ok(Step::Stop(self.budget_fail(drawn, self.n - left)));
+                        return Ok(Err(Step::Stop(self.budget_fail(drawn, self.n - left))));
                     }
                     let want = left.min(BATCH as u64).min(budget - drawn);
                     let batch = s.next(want)?;
@@ -351,7 +365,7 @@ impl ClassicCheck {
                         }
                     }
                     if got < want {
-                        return Ok(short(self.n.saturating_mul(self.d), s.drawn() - start));
+                        return Ok(Err(short(self.n.saturating_mul(self.d), s.drawn() - start)));
                     }
                 }
             }
@@ -373,7 +387,7 @@ impl ClassicCheck {
                 } else {
                     None
                 };
-                let need = self.n * self.k;
+                let need = n * self.k;
                 let mut left = need;
                 while left > 0 {
                     let want = left.min(BATCH as u64);
@@ -419,7 +433,7 @@ impl ClassicCheck {
                     }
                     left -= got;
                     if got < want {
-                        return Ok(short(need, s.drawn() - start));
+                        return Ok(Err(short(need, s.drawn() - start)));
                     }
                 }
             }
@@ -441,7 +455,7 @@ impl ClassicCheck {
                 while left > 0 {
                     let drawn = s.drawn() - start;
                     if drawn >= budget {
-                        return Ok(Step::Stop(self.budget_fail(drawn, self.n - left)));
+                        return Ok(Err(Step::Stop(self.budget_fail(drawn, self.n - left))));
                     }
                     // Never draw past the end: each remaining segment needs ≥ d words more.
                     if small {
@@ -490,7 +504,7 @@ impl ClassicCheck {
                         }
                     }
                     if got < want {
-                        return Ok(short(budget, s.drawn() - start));
+                        return Ok(Err(short(budget, s.drawn() - start)));
                     }
                 }
             }
@@ -499,7 +513,7 @@ impl ClassicCheck {
                 let t = self.k as usize;
                 let (d, df) = (self.d, self.d as f64);
                 let tt = self.k as i32;
-                let need = self.n * self.k;
+                let need = n * self.k;
                 let mut left = need;
                 // Whole groups per batch: the batch size is a multiple of t.
                 let per = (BATCH - BATCH % t) as u64;
@@ -508,7 +522,7 @@ impl ClassicCheck {
                     let batch = s.next(want)?;
                     let got = batch.len() as u64;
                     if got < want {
-                        return Ok(short(need, s.drawn() - start));
+                        return Ok(Err(short(need, s.drawn() - start)));
                     }
                     for g in batch.chunks_exact(t) {
                         let mx = g.iter().copied().fold(0u64, u64::max);
@@ -522,7 +536,7 @@ impl ClassicCheck {
             Kind::Permutation => {
                 let t = self.k as usize;
                 let mut ties = 0u64;
-                let need = self.n * self.k;
+                let need = n * self.k;
                 let mut left = need;
                 // Whole groups per batch: the batch size is a multiple of t.
                 let per = (BATCH - BATCH % t) as u64;
@@ -531,7 +545,7 @@ impl ClassicCheck {
                     let batch = s.next(want)?;
                     let got = batch.len() as u64;
                     if got < want {
-                        return Ok(short(need, s.drawn() - start));
+                        return Ok(Err(short(need, s.drawn() - start)));
                     }
                     ties += match t {
                         2 => permutation_codes::<2>(batch, counts),
@@ -546,21 +560,43 @@ impl ClassicCheck {
                     };
                     left -= got;
                 }
-                extra.push(("groups_with_ties", ties.into()));
+                extra.push(("groups_with_ties", ties));
             }
         }
-        let wide: Vec<u64> = counts.iter().map(|&c| c as u64).collect();
-        let (x, df, p, cells) = pearson(&wide, &self.probs, self.n)?;
+        Ok(Ok(extra))
+    }
+
+    /// One replication's result from its counts of `n` units and the named counts, read
+    /// from `samples` words.
+    fn judge_counts(
+        &self,
+        keys: Bits,
+        counts: &[u64],
+        extra: &[(&'static str, u64)],
+        n: u64,
+        samples: u64,
+    ) -> Result<Step> {
+        let (x, df, p, cells) = pearson(counts, &self.probs, n)?;
         let mut o = Outcome::new(Verdict::Info)
             .figure("chi2", x)
             .figure("df", df)
             .figure("cells_pooled", cells)
             .figure("cells", self.probs.len())
-            .figure("bits", s.keys().describe(self.values_needed()));
-        for (k, v) in extra {
+            .figure("bits", keys.describe(self.values_needed()));
+        for &(k, v) in extra {
             o = o.figure(k, v);
         }
-        Ok(chi2_done(o, x, p, s.drawn() - start, df))
+        Ok(chi2_done(o, x, p, samples, df))
+    }
+
+    fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32], scratch: &mut [u32]) -> Result<Step> {
+        let start = s.drawn();
+        let extra = match self.count_into(s, counts, scratch, self.n)? {
+            Ok(extra) => extra,
+            Err(stop) => return Ok(stop),
+        };
+        let wide: Vec<u64> = counts.iter().map(|&c| c as u64).collect();
+        self.judge_counts(s.keys(), &wide, &extra, self.n, s.drawn() - start)
     }
 
     fn budget_fail(&self, drawn: u64, done: u64) -> Outcome {
@@ -740,6 +776,64 @@ impl Check for ClassicCheck {
         second_level::run_replicated(self.reps, &input.bands, |_| {
             self.once(&mut s, &mut counts, &mut scratch)
         })
+    }
+
+    /// Poker hands, max-of-t and permutation groups are k consecutive words each: additive
+    /// with one replication. Gaps and coupon segments have random lengths: a shard could not
+    /// know where its first unit starts without reading all before it.
+    fn split(&self, g: &mut dyn Generator) -> Option<Split> {
+        let fixed = matches!(self.kind, Kind::Poker | Kind::MaxOfT | Kind::Permutation);
+        (fixed && self.reps == 1 && Bits::fraction(&*g, self.r, self.values_needed()).is_ok())
+            .then_some(Split {
+                units: self.n,
+                words_per_unit: self.k,
+            })
+    }
+
+    fn count(&self, input: &mut CheckInput<'_>, units: u64) -> Result<Counted> {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.values_needed()) {
+            Ok(k) => k,
+            Err(reason) => return Ok(Counted::Done(Outcome::skipped(reason))),
+        };
+        let mut s = KeyStream::new(input.generator, keys);
+        let mut counts = vec![0u32; self.probs.len()];
+        let mut scratch = vec![
+            0u32;
+            if self.kind == Kind::Poker {
+                self.d as usize
+            } else {
+                0
+            }
+        ];
+        match self.count_into(&mut s, &mut counts, &mut scratch, units)? {
+            Err(stop) => Ok(Counted::Done(second_level::judge_single(
+                stop,
+                &input.bands,
+            ))),
+            Ok(extra) => Ok(Counted::Tally(Tally {
+                units,
+                words: s.drawn(),
+                cells: counts.iter().map(|&c| c as u64).collect(),
+                extra: extra.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+            })),
+        }
+    }
+
+    fn judge(&self, input: &mut CheckInput<'_>, tally: &Tally) -> Result<Outcome> {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.values_needed()) {
+            Ok(k) => k,
+            Err(reason) => return Ok(Outcome::skipped(reason)),
+        };
+        check_cells(self.id(), tally, self.probs.len() as u64)?;
+        let extra: Vec<(&'static str, u64)> = match self.kind {
+            Kind::Permutation => vec![(
+                "groups_with_ties",
+                tally.extra.get("groups_with_ties").copied().unwrap_or(0),
+            )],
+            _ => Vec::new(),
+        };
+        let step = self.judge_counts(keys, &tally.cells, &extra, tally.units, tally.words)?;
+        Ok(second_level::judge_single(step, &input.bands))
     }
 }
 

@@ -61,14 +61,17 @@
 //! (1969); R. A. Rueppel, *Analysis and Design of Stream Ciphers* (1986); NIST SP 800-22
 //! rev. 1a §2.10 and §3.10; the TestU01 user's guide (`smarsa`, `scomp`).
 
-use super::api::{Check, CheckInfo, CheckInput, GF2_STRUCTURE, SceneRole, SkipReason, boxed};
+use super::api::{
+    Check, CheckInfo, CheckInput, Counted, GF2_STRUCTURE, SceneRole, SkipReason, Split, boxed,
+};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
-use crate::generator::BATCH;
 use crate::generator::draw::stream_words;
+use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
 use crate::stats::kernels::ln_one_minus_exp;
 use crate::stats::{PValue, chi2};
+use crate::tally::Tally;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::f64::consts::LN_2;
@@ -372,20 +375,100 @@ impl Check for MatrixRankCheck {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let g = &mut *input.generator;
-        let usable = Bits::field_width(g);
+        let (s, picker) = match self.bits_of(&mut *input.generator) {
+            Ok(x) => x,
+            Err(skipped) => return Ok(*skipped),
+        };
+        let words = self.words_for(s);
+        let counts = match self.count_matrices(input, s, &picker, self.n, words)? {
+            Ok(counts) => counts,
+            Err(not_run) => return Ok(not_run),
+        };
+        self.judge_counts(s, &picker, &counts, self.n, words, &input.bands)
+    }
+
+    /// Matrices of whole words (L² a multiple of the s bits taken per word) start on word
+    /// boundaries, L²/s words apart: additive. Otherwise a matrix starts inside a word, and
+    /// the check is not split.
+    fn split(&self, g: &mut dyn Generator) -> Option<Split> {
+        let (s, _) = self.bits_of(g).ok()?;
+        let bits = self.l as u64 * self.l as u64;
+        bits.is_multiple_of(s as u64).then_some(Split {
+            units: self.n,
+            words_per_unit: bits / s as u64,
+        })
+    }
+
+    fn count(&self, input: &mut CheckInput<'_>, units: u64) -> Result<Counted> {
+        let (s, picker) = match self.bits_of(&mut *input.generator) {
+            Ok(x) => x,
+            Err(skipped) => return Ok(Counted::Done(*skipped)),
+        };
+        let words = units * (self.l as u64 * self.l as u64 / s as u64);
+        Ok(
+            match self.count_matrices(input, s, &picker, units, words)? {
+                Err(not_run) => Counted::Done(not_run),
+                Ok(mut counts) => {
+                    // A fixed number of cells (deficiencies 0 … L), so shards' tallies add.
+                    counts.resize(self.l as usize + 1, 0);
+                    Counted::Tally(Tally {
+                        units,
+                        words,
+                        cells: counts,
+                        extra: Default::default(),
+                    })
+                }
+            },
+        )
+    }
+
+    fn judge(&self, input: &mut CheckInput<'_>, tally: &Tally) -> Result<Outcome> {
+        let (s, picker) = match self.bits_of(&mut *input.generator) {
+            Ok(x) => x,
+            Err(skipped) => return Ok(*skipped),
+        };
+        super::chi_square::check_cells(self.id(), tally, self.l as u64 + 1)?;
+        // The counts as a run keeps them: up to the largest deficiency seen.
+        let seen = tally
+            .cells
+            .iter()
+            .rposition(|&c| c > 0)
+            .map_or(1, |i| i + 1);
+        self.judge_counts(
+            s,
+            &picker,
+            &tally.cells[..seen],
+            tally.units,
+            tally.words,
+            &input.bands,
+        )
+    }
+}
+
+impl MatrixRankCheck {
+    /// The bits taken per word and where: s, and the field picker (or the skipped outcome).
+    fn bits_of(&self, g: &mut dyn Generator) -> std::result::Result<(u32, Bits), Box<Outcome>> {
+        let usable = Bits::field_width(&*g);
         let s = match self.s {
             Some(s) => s,
             None => 32.min(usable.saturating_sub(self.r)).max(1),
         };
-        let picker = match field_or_skip(g, self.r, s, "matrix-rank") {
-            Ok(p) => p,
-            Err(skipped) => return Ok(*skipped),
-        };
-        let words = self.words_for(s);
+        field_or_skip(&*g, self.r, s, "matrix-rank").map(|p| (s, p))
+    }
+
+    /// The deficiency counts of `n` matrices from `words` words (or the not-run outcome).
+    fn count_matrices(
+        &self,
+        input: &mut CheckInput<'_>,
+        s: u32,
+        picker: &Bits,
+        n: u64,
+        words: u64,
+    ) -> Result<std::result::Result<Vec<u64>, Outcome>> {
+        let g = &mut *input.generator;
         let mut filler = MatrixFiller::new(self.l);
         let mut vals = vec![0u64; BATCH];
-        let total = self.n;
+        let total = n;
         let progress = input.progress;
         if self.l >= 1024 {
             progress.start("matrix rank", total);
@@ -404,21 +487,33 @@ impl Check for MatrixRankCheck {
         if self.l >= 1024 {
             progress.finish();
         }
-        if let Some(o) = drawn.not_run_outcome() {
-            return Ok(o);
-        }
-        let counts = filler.counts;
+        Ok(match drawn.not_run_outcome() {
+            Some(o) => Err(o),
+            None => Ok(filler.counts),
+        })
+    }
+
+    /// The outcome of the deficiency counts of `n` matrices read from `words` words.
+    fn judge_counts(
+        &self,
+        s: u32,
+        picker: &Bits,
+        counts: &[u64],
+        n: u64,
+        words: u64,
+        bands: &crate::stats::Bands,
+    ) -> Result<Outcome> {
         let max_def = counts.len() as u32 - 1;
         let l = self.l;
         let mut o = Outcome::new(Verdict::Pass)
-            .figure("matrices", self.n)
+            .figure("matrices", n)
             .figure("size", l)
             .figure("bits_per_word", s)
             .figure("bits", picker.describe_field())
-            .figure("deficiency_counts", &counts)
+            .figure("deficiency_counts", counts)
             .figure("max_deficiency", max_def)
             .figure("min_rank", l - max_def);
-        let p = if self.uses_chi_square() {
+        let p = if n as f64 * rank_ln_deficiency_tail(self.l, 2).exp() >= 5.0 {
             // Cells: deficiency 0, 1, 2, ≥ 3 (those possible for this L).
             let top = l.min(3);
             let mut obs = Vec::new();
@@ -435,7 +530,7 @@ impl Check for MatrixRankCheck {
                     rank_ln_deficiency_tail(l, d)
                 };
                 obs.push(o_d);
-                exp.push(self.n as f64 * ln_p.exp());
+                exp.push(n as f64 * ln_p.exp());
             }
             let (obs, exp) = chi2::pool_cells(&obs, &exp, 5.0)?;
             let x = chi2::statistic(&obs, &exp)?;
@@ -451,7 +546,7 @@ impl Check for MatrixRankCheck {
             chi2::pvalue(df, x)?
         } else {
             // The largest deficiency D over n matrices, exactly.
-            let nf = self.n as f64;
+            let nf = n as f64;
             let ln_q = rank_ln_deficiency_tail(l, max_def);
             let ln_up = if max_def == 0 {
                 0.0
@@ -462,9 +557,8 @@ impl Check for MatrixRankCheck {
             let ln_q1 = rank_ln_deficiency_tail(l, max_def + 1);
             let ln_low = nf * ln_one_minus_exp(ln_q1);
             o = o.note(format!(
-                "{} matrices: too few for the chi-square (needs n·P(deficiency ≥ 2) ≥ 5); \
-                 judged on the largest deficiency",
-                self.n
+                "{n} matrices: too few for the chi-square (needs n·P(deficiency ≥ 2) ≥ 5); \
+                 judged on the largest deficiency"
             ));
             o.statistic = Some(Statistic {
                 name: "max_deficiency".into(),
@@ -472,7 +566,7 @@ impl Check for MatrixRankCheck {
             });
             PValue::from_discrete_tails(ln_up, ln_low)
         };
-        o = o.with_p(p, &input.bands);
+        o = o.with_p(p, bands);
         o.samples = words;
         Ok(o)
     }

@@ -29,7 +29,8 @@ pub mod serial;
 pub mod viewed;
 
 pub use api::{
-    Build, Check, CheckInfo, CheckInput, NoProgress, Progress, SceneRole, SkipReason, boxed,
+    Build, Check, CheckInfo, CheckInput, Counted, NoProgress, Progress, SceneRole, SkipReason,
+    Split, boxed,
 };
 pub use battery::{Battery, BatteryOptions};
 pub use params::CheckParams;

@@ -163,6 +163,20 @@ pub enum Step {
     Stop(Outcome),
 }
 
+/// The outcome of one replication judged alone, as [`run_replicated`] judges N = 1: a
+/// finished step gets its verdict from its p-value and `bands`, a stopped one is returned as
+/// it is. (Additive checks judge a tally through this, so a merged tally gets the verdict a
+/// single run would.)
+pub fn judge_single(step: Step, bands: &Bands) -> Outcome {
+    match step {
+        Step::Stop(o) => o,
+        Step::Done { outcome, .. } => {
+            let p = outcome.p_value.unwrap_or(PValue::from_p(0.5));
+            outcome.with_p(p, bands)
+        }
+    }
+}
+
 /// Run `once` N times and judge: N = 1 gives the first-level outcome with its verdict; N ≥ 2
 /// the second level ([`combine`]) with the first-level p-values in the figures (listed when
 /// N ≤ 64; their minimum and maximum always), the last replication's own figures under
@@ -209,8 +223,13 @@ pub fn run_replicated(
         ));
     };
     if reps == 1 {
-        let p = last.p_value.unwrap_or(PValue::from_p(0.5));
-        return Ok(last.with_p(p, bands));
+        return Ok(judge_single(
+            Step::Done {
+                outcome: last,
+                df: None,
+            },
+            bands,
+        ));
     }
     let second = combine(&results)?;
     // The figures of the last replication (its statistic, cells, bits …) move under

@@ -36,16 +36,19 @@
 //! numbers and other tests for randomness", Proc. Cambridge Philos. Soc. 49 (1953);
 //! L'Ecuyer & Simard, TestU01 (2007), `smarsa_SerialOver`.
 
-use super::api::{CLASSICAL_TEST, Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::api::{
+    CLASSICAL_TEST, Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed,
+};
 use super::bits::{Bits, KeyStream};
 use super::chi_square::{
-    MAX_CELLS, MIN_EXPECTED, bins_param, equal_cells_statistic, pearson_pvalue, r_param,
-    reps_param, short,
+    MAX_CELLS, MIN_EXPECTED, bins_param, check_cells, equal_cells_statistic, pearson_pvalue,
+    r_param, reps_param, short,
 };
 use super::params::CheckParams;
 use super::second_level::{self, Step};
-use crate::generator::BATCH;
+use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
+use crate::tally::Tally;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -175,11 +178,22 @@ impl SerialCheck {
         }
     }
 
-    fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32]) -> Result<Step> {
+    /// Count `n` tuples (non-overlapping) or the n overlapping tuples of a circle of `n`
+    /// words into `counts` (zeroed first); `Some(step)` when the stream ended first.
+    fn count_into(
+        &self,
+        s: &mut KeyStream<'_>,
+        counts: &mut [u32],
+        n: u64,
+    ) -> Result<Option<Step>> {
         counts.iter_mut().for_each(|c| *c = 0);
         let keys = s.keys();
         let start = s.drawn();
-        let need = self.words_per_rep();
+        let need = if self.overlapping {
+            n
+        } else {
+            n.saturating_mul(self.t as u64)
+        };
         let (d, t) = (self.d, self.t as usize);
         let cells = counts.len() as u64;
         let top = cells / d; // d^(t−1)
@@ -243,10 +257,10 @@ impl SerialCheck {
             }
             left -= got;
             if got < want {
-                return Ok(short(need, s.drawn() - start));
+                return Ok(Some(short(need, s.drawn() - start)));
             }
         }
-        let (x, df, extra) = if self.overlapping {
+        if self.overlapping {
             // Close the circle: the first t − 1 values follow the last.
             for &v in &first[..t - 1] {
                 if pow2 {
@@ -261,7 +275,23 @@ impl SerialCheck {
                     pos = if pos + 2 == t { 0 } else { pos + 1 };
                 }
             }
-            let n = self.n as f64;
+        }
+        Ok(None)
+    }
+
+    /// One replication's result from the counts of `n` tuples, read from `samples` words.
+    fn judge_counts<C: Copy + Into<u64>>(
+        &self,
+        keys: Bits,
+        counts: &[C],
+        n: u64,
+        samples: u64,
+    ) -> Result<Step> {
+        let d = self.d;
+        let t = self.t as usize;
+        let cells = counts.len() as u64;
+        let (x, df, extra) = if self.overlapping {
+            let n = n as f64;
             let psi_t = equal_cells_statistic(counts, n / cells as f64);
             let m1 = marginal(counts, d);
             let psi_t1 = equal_cells_statistic(&m1, n / (cells / d) as f64);
@@ -283,11 +313,11 @@ impl SerialCheck {
                 ],
             )
         } else {
-            let x = equal_cells_statistic(counts, self.n as f64 / cells as f64);
+            let x = equal_cells_statistic(counts, n as f64 / cells as f64);
             (x, (cells - 1) as f64, vec![])
         };
-        let p = pearson_pvalue(df, x, self.n, cells)?;
-        let empty = counts.iter().filter(|&&c| c == 0).count();
+        let p = pearson_pvalue(df, x, n, cells)?;
+        let empty = counts.iter().filter(|&&c| c.into() == 0).count();
         let mut o = Outcome::new(Verdict::Info)
             .figure(
                 if self.overlapping {
@@ -299,7 +329,7 @@ impl SerialCheck {
             )
             .figure("df", df)
             .figure("cells", cells)
-            .figure("expected_per_cell", self.n as f64 / cells as f64)
+            .figure("expected_per_cell", n as f64 / cells as f64)
             .figure("empty_cells", empty)
             .figure("bits", keys.describe(d));
         for (k, v) in extra {
@@ -314,19 +344,27 @@ impl SerialCheck {
             value: x,
         });
         o.p_value = Some(p);
-        o.samples = s.drawn() - start;
+        o.samples = samples;
         Ok(Step::Done {
             outcome: o,
             df: Some(df),
         })
     }
+
+    fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32]) -> Result<Step> {
+        let start = s.drawn();
+        if let Some(stop) = self.count_into(s, counts, self.n)? {
+            return Ok(stop);
+        }
+        self.judge_counts(s.keys(), counts, self.n, s.drawn() - start)
+    }
 }
 
 /// Counts of (k−1)-tuples from counts of k-tuples: sum over the last value.
-fn marginal(counts: &[u32], d: u64) -> Vec<u32> {
+fn marginal<C: Copy + Into<u64>>(counts: &[C], d: u64) -> Vec<u64> {
     counts
         .chunks(d as usize)
-        .map(|c| c.iter().sum::<u32>())
+        .map(|c| c.iter().map(|&x| x.into()).sum::<u64>())
         .collect()
 }
 
@@ -362,6 +400,49 @@ impl Check for SerialCheck {
         let mut s = KeyStream::new(input.generator, keys);
         let mut counts = vec![0u32; cells];
         second_level::run_replicated(self.reps, &input.bands, |_| self.once(&mut s, &mut counts))
+    }
+
+    /// Non-overlapping tuples are t consecutive words each: additive with one replication.
+    /// Overlapping tuples cross any boundary between shards and close a circle through the
+    /// stream's first words, so that check is not split.
+    fn split(&self, g: &mut dyn Generator) -> Option<Split> {
+        (!self.overlapping && self.reps == 1 && Bits::fraction(&*g, self.r, self.d).is_ok())
+            .then_some(Split {
+                units: self.n,
+                words_per_unit: self.t as u64,
+            })
+    }
+
+    fn count(&self, input: &mut CheckInput<'_>, units: u64) -> Result<Counted> {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
+            Ok(k) => k,
+            Err(reason) => return Ok(Counted::Done(Outcome::skipped(reason))),
+        };
+        let cells = self.cells().unwrap_or(0) as usize;
+        let mut s = KeyStream::new(input.generator, keys);
+        let mut counts = vec![0u32; cells];
+        if let Some(stop) = self.count_into(&mut s, &mut counts, units)? {
+            return Ok(Counted::Done(second_level::judge_single(
+                stop,
+                &input.bands,
+            )));
+        }
+        Ok(Counted::Tally(Tally {
+            units,
+            words: s.drawn(),
+            cells: counts.iter().map(|&c| c as u64).collect(),
+            extra: Default::default(),
+        }))
+    }
+
+    fn judge(&self, input: &mut CheckInput<'_>, tally: &Tally) -> Result<Outcome> {
+        let keys = match Bits::fraction(&*input.generator, self.r, self.d) {
+            Ok(k) => k,
+            Err(reason) => return Ok(Outcome::skipped(reason)),
+        };
+        check_cells(self.id(), tally, self.cells().unwrap_or(0))?;
+        let step = self.judge_counts(keys, &tally.cells, tally.units, tally.words)?;
+        Ok(second_level::judge_single(step, &input.bands))
     }
 }
 

@@ -71,6 +71,19 @@ pub enum Command {
     Schema(SchemaArgs),
     /// Compare two run reports check by check; exit 1 when a check that passed now fails.
     Compare(CompareArgs),
+    /// Join the shards of a sharded run (`run --shard i/N`) into one run report.
+    Merge(MergeArgs),
+}
+
+/// `merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' JSON reports, every index of the run once, in any order.
+    #[arg(required = true, value_name = "REPORT")]
+    pub reports: Vec<PathBuf>,
+    /// Write the merged run report here (`-`: stdout).
+    #[arg(long)]
+    pub json: Option<String>,
 }
 
 /// `schema`.
@@ -394,6 +407,11 @@ pub struct RunArgs {
     /// naming it, instead of waiting for ever (default: no bound).
     #[arg(long, value_name = "SECONDS")]
     pub source_timeout: Option<f64>,
+    /// Do share INDEX (from 0) of COUNT of the run, for `merge` to join: additive checks
+    /// count their share of the run's streams, other checks run whole in one shard each, and
+    /// a file source is split into COUNT byte ranges.
+    #[arg(long, value_name = "INDEX/COUNT")]
+    pub shard: Option<String>,
     /// Threads, progress and summary.
     #[command(flatten)]
     pub console: ConsoleArgs,

@@ -8,6 +8,7 @@ mod compare;
 mod dist;
 mod lattice;
 mod list;
+mod merge;
 mod noise;
 mod output;
 mod plan;
@@ -49,6 +50,7 @@ pub fn main() -> u8 {
         Command::Man => shell::man(),
         Command::Schema(args) => schema::command(&args),
         Command::Compare(args) => compare::command(&args),
+        Command::Merge(args) => merge::command(&args),
     };
     match result {
         Ok(code) => code,

@@ -40,6 +40,7 @@ pub fn command(args: &RunArgs) -> Result<u8> {
             Correction::Sidak => report::Correction::Sidak,
         },
         jobs: args.console.jobs,
+        shard: args.shard.clone(),
     };
     let plan = match (&args.scene, &args.profile_file, &args.profile) {
         (Some(s), _, _) => RunPlan::from_scene(Plan::from_scene(&load_scene(s)?)?, &overrides)?,

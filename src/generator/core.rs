@@ -79,6 +79,14 @@ pub trait Generator: Send {
         None
     }
 
+    /// Move `words` words ahead as if they had been drawn, by an exact jump in O(log words)
+    /// steps where the generator has one (LCGs: the affine map raised to the `words`-th power
+    /// by squaring); returns `false`, having moved nowhere, where it has none — the caller
+    /// then draws and discards the words ([`discard`]).
+    fn advance(&mut self, _words: u64) -> bool {
+        false
+    }
+
     /// Words consumed so far, for finite streams (built-ins may return `None`).
     fn words_read(&self) -> Option<u64> {
         None
@@ -101,6 +109,31 @@ pub trait Generator: Send {
     fn close(&mut self) -> Option<crate::Error> {
         None
     }
+}
+
+/// Move `g` ahead by `words` words: by its exact jump when it has one, else by drawing and
+/// discarding them a batch at a time. Returns how (`jump` or `discard`, as reports record
+/// it) and how many words were passed (fewer than `words` only at the end of a finite stream).
+pub fn skip(g: &mut dyn Generator, words: u64) -> (&'static str, u64) {
+    if words == 0 || g.advance(words) {
+        return ("jump", words);
+    }
+    ("discard", discard(g, words))
+}
+
+/// Draw and drop `words` words; returns how many there were.
+pub fn discard(g: &mut dyn Generator, words: u64) -> u64 {
+    let mut buf = vec![0u64; BATCH.min(words.max(1) as usize)];
+    let mut done = 0u64;
+    while done < words {
+        let want = (words - done).min(buf.len() as u64) as usize;
+        let got = g.fill_words(&mut buf[..want]);
+        done += got as u64;
+        if got < want {
+            break;
+        }
+    }
+    done
 }
 
 /// Every method forwarded to the generator behind a pointer: a boxed generator, and a
@@ -138,6 +171,9 @@ macro_rules! forward_generator {
             }
             fn find_state_cycle(&self, search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
                 (**self).find_state_cycle(search)
+            }
+            fn advance(&mut self, words: u64) -> bool {
+                (**self).advance(words)
             }
             fn words_read(&self) -> Option<u64> {
                 (**self).words_read()

@@ -263,6 +263,25 @@ impl<R: Reduce> Generator for Lcg<R> {
     fn small_state(&self) -> Option<u128> {
         Some(self.x as u128)
     }
+    /// x ↦ A·x + C with (A, C) the step (a, c) composed `words` times, by squaring: the
+    /// powers of one affine map commute, so the composition order does not matter; every
+    /// product is reduced mod m as a step is, so the state is exactly the drawn one.
+    fn advance(&mut self, words: u64) -> bool {
+        let r = self.r;
+        // (a1, c1) then (a2, c2): x ↦ a2·(a1·x + c1) + c2.
+        let then =
+            |(a1, c1): (u64, u64), (a2, c2): (u64, u64)| (r.step(a1, a2, 0), r.step(c1, a2, c2));
+        let (mut total, mut power, mut k) = ((1u64, 0u64), (self.params.a, self.params.c), words);
+        while k > 0 {
+            if k & 1 == 1 {
+                total = then(total, power);
+            }
+            power = then(power, power);
+            k >>= 1;
+        }
+        self.x = r.step(self.x, total.0, total.1);
+        true
+    }
     fn find_state_cycle(&self, search: &CycleSearch<'_>) -> Option<cycle::CycleResult> {
         let (a, c, r) = (self.params.a, self.params.c, self.r);
         // With gcd(a, m) = 1 the step is a bijection of Z/m, so every orbit is a pure cycle.

@@ -325,7 +325,45 @@ impl StreamGenerator {
     /// Open `source`, read ahead the first word, and fail with a clear message if the stream
     /// cannot be opened or is shorter than one word. `spec` is the canonical spec.
     pub fn open(source: &Source, format: Format, spec: String) -> Result<Self> {
+        Self::open_part(source, format, spec, None)
+    }
+
+    /// Open share `index` of `count` of a regular file of binary words: the words
+    /// [i·w/N, (i+1)·w/N) of its w words, so the shares of all the indices are disjoint and
+    /// cover the file. Anything else — text words (no word boundary is known without reading
+    /// up to it), stdin, a command, a FIFO — is refused with the reason.
+    pub fn open_shard(
+        source: &Source,
+        format: Format,
+        spec: String,
+        index: u32,
+        count: u32,
+    ) -> Result<Self> {
+        Self::open_part(source, format, spec, Some((index, count)))
+    }
+
+    fn open_part(
+        source: &Source,
+        format: Format,
+        spec: String,
+        part: Option<(u32, u32)>,
+    ) -> Result<Self> {
         let label = source.label();
+        if let Some((_, count)) = part {
+            let why = match (source, format) {
+                (Source::File(_), Format::Binary { .. }) => None,
+                (Source::File(_), _) => Some("text words have no byte offsets to split at"),
+                _ => Some("a pipe has no byte ranges to split"),
+            };
+            if let Some(why) = why {
+                return Err(Error::stream(
+                    label,
+                    format!(
+                        "cannot be split into {count} shards: {why} (write the words to a binary file)"
+                    ),
+                ));
+            }
+        }
         let (reader, child): (Box<dyn BufRead + Send>, Option<Child>) = match source {
             Source::File(p) => {
                 let f = std::fs::File::open(p).map_err(|e| Error::io(label.clone(), e))?;
@@ -351,7 +389,26 @@ impl StreamGenerator {
                         ));
                     }
                 }
-                (Box::new(BufReader::with_capacity(1 << 16, f)), None)
+                match (part, &meta, format) {
+                    (None, _, _) => (Box::new(BufReader::with_capacity(1 << 16, f)), None),
+                    (Some((i, n)), Some(m), Format::Binary { width, .. }) if m.is_file() => {
+                        let bytes = u64::from(width / 8);
+                        let words = (m.len() / bytes) as u128;
+                        let at = |k: u32| (words * k as u128 / n as u128) as u64 * bytes;
+                        let (start, end) = (at(i), at(i + 1));
+                        let mut f = f;
+                        std::io::Seek::seek(&mut f, std::io::SeekFrom::Start(start))
+                            .map_err(|e| Error::io(label.clone(), e))?;
+                        let part = std::io::Read::take(f, end - start);
+                        (Box::new(BufReader::with_capacity(1 << 16, part)), None)
+                    }
+                    _ => {
+                        return Err(Error::stream(
+                            label,
+                            "cannot be split into shards: it is not a regular file",
+                        ));
+                    }
+                }
             }
             Source::Stdin => (buffered(std::io::stdin()), None),
             Source::Command(cmd) => {
@@ -402,6 +459,25 @@ impl StreamGenerator {
             }
         }
         Ok(g)
+    }
+
+    /// A stream of `format` with no words: what a check needs to judge counts it already has
+    /// (the word width, range and uniform map), without the file — `merge` judges the summed
+    /// counts of a file's shards on a machine that may not hold the file.
+    pub fn format_only(format: Format, spec: String) -> Self {
+        StreamGenerator {
+            label: spec.clone(),
+            spec,
+            format,
+            reader: Box::new(std::io::empty()),
+            child: None,
+            peeked: None,
+            read: 0,
+            line: 0,
+            ended: true,
+            error: None,
+            text: String::new(),
+        }
     }
 
     fn fail(&mut self, problem: String) -> Option<u64> {

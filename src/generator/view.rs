@@ -201,6 +201,16 @@ impl<G: Generator> ViewGenerator<G> {
     }
 
     /// How many source words make one emitted word of `fold=K`.
+    /// The source words behind `view_words` words of the view when they are a whole number
+    /// of source words with nothing left over (`halves`: an even number), else `None`.
+    pub fn source_words_for(&self, view_words: u64) -> Option<u64> {
+        match self.view {
+            View::Halves => view_words.is_multiple_of(2).then_some(view_words / 2),
+            View::Fold(k) => view_words.checked_mul(self.per_fold(k) as u64),
+            _ => Some(view_words),
+        }
+    }
+
     fn per_fold(&self, k: u32) -> usize {
         (self.out_bits / k) as usize
     }

@@ -157,6 +157,7 @@ mod tests {
             seconds: 0.0,
             replications: Vec::new(),
             adjusted_p: None,
+            shard: None,
         })
     }
 

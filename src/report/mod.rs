@@ -20,5 +20,6 @@ pub mod svg;
 pub use envelope::{Document, Envelope, SCHEMA_VERSION, Tool};
 pub use format::Format;
 pub use model::{
-    CheckReport, Correction, FamilyGate, GeneratorReport, Replication, Report, Summary,
+    CheckReport, CheckShard, Correction, FamilyGate, GeneratorReport, MergeRule, Replication,
+    Report, ShardMark, Summary,
 };

@@ -30,6 +30,58 @@ pub struct CheckReport {
     /// The p-value adjusted for the run's family of checks (`--alpha`), if requested.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adjusted_p: Option<PValue>,
+    /// In a shard's report, and in a merged one: how the shards share this check and how
+    /// `merge` puts it together (absent from an unsharded run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<CheckShard>,
+}
+
+/// How a sharded run shares one check ([`CheckReport::shard`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum MergeRule {
+    /// An additive check: every shard counts its own units of the check's one stream and
+    /// keeps the counts (`tally`); `merge` adds them and judges the sum once, which is
+    /// exactly the one-process result.
+    Sum,
+    /// A check that is not additive, on a seeded source: it runs whole, on its one-run
+    /// stream, in one shard (`owner`); the other shards list it as skipped, and `merge` takes
+    /// the owner's row, which is the one-process result.
+    Whole,
+    /// A check that is not additive, on a stream source sharded by byte ranges: each shard
+    /// runs it on its own range and `merge` judges the shards' p-values by a second-level
+    /// test (Kolmogorov–Smirnov and Anderson–Darling, Holm-combined).
+    SecondLevel,
+}
+
+/// A check's share of a sharded run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct CheckShard {
+    /// How `merge` puts the shards' rows together.
+    pub rule: MergeRule,
+    /// For `sum` on a seeded source: the units [start, end) of the check's one-run stream
+    /// this shard counted (in a merged report: [0, all)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<[u64; 2]>,
+    /// For `sum` on a seeded source: how the shard reached its first word — `jump` (an exact
+    /// jump-ahead of the generator's state) or `discard` (the words before it drawn and
+    /// dropped).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub advance: Option<String>,
+    /// For `whole`: the shard that runs it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub owner: Option<u32>,
+}
+
+/// Which share of a sharded run a report holds (`run --shard INDEX/COUNT`), or, in a merged
+/// report, how many shards it was merged from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct ShardMark {
+    /// This shard's index, 0 ≤ index < count (absent from a merged report).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub index: Option<u32>,
+    /// How many shards the run has.
+    pub count: u32,
 }
 
 /// One fresh-seed replication of a suspect check.
@@ -152,6 +204,9 @@ pub struct Report {
     /// For `run --scene`: the plan (requirements, planned and skipped checks with reasons).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plan: Option<serde_json::Value>,
+    /// For a sharded run: which shard this report holds, or how many a merged one joins.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<ShardMark>,
     /// One entry per generator.
     pub generators: Vec<GeneratorReport>,
     /// Counts and exit status.
@@ -171,6 +226,7 @@ impl Report {
             fail_on_suspect: false,
             family: None,
             plan: None,
+            shard: None,
             generators: Vec::new(),
             summary: Summary::default(),
         }

@@ -16,6 +16,7 @@
 //! # Ok::<(), rngharness::Error>(())
 //! ```
 
+pub mod merge;
 pub mod plan;
 pub mod policy;
 pub mod session;

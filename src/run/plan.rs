@@ -7,7 +7,7 @@
 use crate::check::{self, Battery, Check, CheckParams};
 use crate::generator::{Seed, SeedSpace};
 use crate::profile::{DEFAULT_SEED, Profile};
-use crate::report::Correction;
+use crate::report::{Correction, ShardMark};
 use crate::scene::Plan;
 use crate::spec::GeneratorSpec;
 use crate::spec::parse_number;
@@ -37,6 +37,8 @@ pub struct Overrides {
     pub correction: Correction,
     /// Worker threads (`None`: all cores; 0 is refused).
     pub jobs: Option<usize>,
+    /// `--shard INDEX/COUNT`: this process's share of a sharded run.
+    pub shard: Option<String>,
 }
 
 impl Default for Overrides {
@@ -53,6 +55,7 @@ impl Default for Overrides {
             alpha: None,
             correction: Correction::Holm,
             jobs: None,
+            shard: None,
         }
     }
 }
@@ -115,6 +118,8 @@ pub struct RunPlan {
     pub scene: Option<Plan>,
     /// Worker threads (`None`: all cores).
     pub jobs: Option<usize>,
+    /// This run's share of a sharded run (`--shard i/N`), if it is one.
+    pub shard: Option<ShardMark>,
 }
 
 impl RunPlan {
@@ -249,6 +254,41 @@ impl RunPlan {
             )
         })?;
         check_jobs(o.jobs, "run")?;
+        let shard = o.shard.as_deref().map(parse_shard).transpose()?;
+        if shard.is_some() {
+            if scene.is_some() {
+                return Err(Error::invalid(
+                    "--shard",
+                    "shards a profile's run, not a scene's (run the scene's checks with \
+                     --profile and --check instead)",
+                ));
+            }
+            if let Some(s) = sources
+                .iter()
+                .find(|s| s.spec.reads_stdin() || s.spec.is_command())
+            {
+                return Err(Error::invalid(
+                    "--shard",
+                    format!(
+                        "source `{}` is a pipe: a pipe has no byte ranges to split (write the \
+                         words to a binary file and name it with file:)",
+                        s.spec.canonical()
+                    ),
+                ));
+            }
+            if let Some(s) = sources
+                .iter()
+                .find(|s| !s.spec.is_seedable() && !s.spec.is_file())
+            {
+                return Err(Error::invalid(
+                    "--shard",
+                    format!(
+                        "source `{}` has neither a seed nor a file: nothing to split",
+                        s.spec.canonical()
+                    ),
+                ));
+            }
+        }
         Ok(RunPlan {
             profile: profile.name,
             run_seed: cli_seed.unwrap_or(default_seed),
@@ -262,6 +302,7 @@ impl RunPlan {
             },
             scene,
             jobs: o.jobs,
+            shard,
         })
     }
 
@@ -298,6 +339,36 @@ pub fn check_jobs(jobs: Option<usize>, command: &str) -> Result<Option<usize>> {
         )),
         j => Ok(j),
     }
+}
+
+/// The most shards a run may be split into.
+pub const MAX_SHARDS: u32 = 1 << 16;
+
+/// `--shard INDEX/COUNT`: 0 ≤ INDEX < COUNT ≤ [`MAX_SHARDS`] (indices from 0, as Slurm's
+/// array task ids and Kubernetes' completion indices are).
+pub fn parse_shard(text: &str) -> Result<ShardMark> {
+    let bad = |why: String| Error::invalid("--shard", format!("`{text}`: {why}"));
+    let (i, n) = text
+        .split_once('/')
+        .ok_or_else(|| bad("expected INDEX/COUNT, e.g. 0/4".into()))?;
+    let num = |t: &str, what: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| bad(format!("{what} `{t}` is not a whole number")))
+    };
+    let (index, count) = (num(i, "INDEX")?, num(n, "COUNT")?);
+    if count == 0 || count > MAX_SHARDS {
+        return Err(bad(format!("COUNT must be in 1..={MAX_SHARDS}")));
+    }
+    if index >= count {
+        return Err(bad(format!(
+            "INDEX counts from 0, so it must be below COUNT = {count}"
+        )));
+    }
+    Ok(ShardMark {
+        index: Some(index),
+        count,
+    })
 }
 
 /// The `--seed` value that draws a seed.

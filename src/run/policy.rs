@@ -36,18 +36,31 @@ pub fn finish(report: &mut Report, plan: &RunPlan) {
             .to_string()
         });
     }
-    settle_replications(report);
-    if let Some(f) = plan.gate.family {
-        family_gate(report, f);
+    finish_merged(report, plan.gate.family);
+    // A shard's verdicts are provisional — an additive check's shard is judged on its share
+    // alone, and its counts are what `merge` judges — so a shard exits 0 unless it could not
+    // do its job (2), and `merge` gives the run's status.
+    if plan.shard.is_some() && report.summary.exit_code == 1 {
+        report.summary.exit_code = 0;
     }
-    report.partial = false;
-    summarize(report);
     if let Some(p) = &plan.scene {
         report.plan = serde_json::to_value(p).ok();
         if !p.adequate() && report.summary.exit_code == 0 {
             report.summary.exit_code = 1;
         }
     }
+}
+
+/// Rules 2 and 3 on a report whose expectations are already marked: replications settled,
+/// the family-wise gate, the summary and exit status. [`finish`] applies them to a run, and
+/// `merge` to the run its shards make up (bands and suspect rule are the report's own).
+pub fn finish_merged(report: &mut Report, family: Option<FamilyWise>) {
+    settle_replications(report);
+    if let Some(f) = family {
+        family_gate(report, f);
+    }
+    report.partial = false;
+    summarize(report);
 }
 
 /// The gate's bands and suspect rule, recorded in a new report (partial reports are
@@ -244,6 +257,7 @@ mod tests {
             seconds: 0.0,
             replications: Vec::new(),
             adjusted_p: None,
+            shard: None,
         }
     }
 

@@ -9,6 +9,7 @@ use crate::check::{BatteryOptions, NoProgress, Progress};
 use crate::generator::{Generator, Seed};
 use crate::outcome::{Outcome, Verdict};
 use crate::report::{CheckReport, GeneratorReport, Report};
+use crate::spec::StreamPart;
 use crate::{Error, Result};
 
 /// What a run tells its caller while it goes on. Every method has a silent default.
@@ -45,7 +46,17 @@ impl<'p> Session<'p> {
         let opened = plan
             .sources
             .iter()
-            .map(|s| s.spec.build(Seed::Exact(s.seed)))
+            .map(|s| {
+                let part = plan
+                    .shard
+                    .map(|m| StreamPart::Shard(m.index.unwrap_or(0), m.count));
+                match part {
+                    Some(part) if !s.spec.is_seedable() => {
+                        s.spec.build_part(Seed::Exact(s.seed), Some(part))
+                    }
+                    _ => s.spec.build(Seed::Exact(s.seed)),
+                }
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(Session { plan, opened })
     }
@@ -65,11 +76,13 @@ impl<'p> Session<'p> {
         };
         let mut report = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
         policy::record_gate(&mut report, &plan.gate);
+        report.shard = plan.shard;
         let opts = BatteryOptions {
             bands: plan.gate.bands,
             progress: observer.checks(),
             replicate: plan.gate.replicate,
             parallel: plan.jobs != Some(1),
+            shard: plan.shard,
         };
         let battery = &plan.battery;
         observer.begin((plan.sources.len() * battery.checks.len()) as u64);
@@ -108,6 +121,7 @@ impl<'p> Session<'p> {
                     seconds: 0.0,
                     replications: Vec::new(),
                     adjusted_p: None,
+                    shard: None,
                 }],
                 expected: None,
                 as_expected: None,

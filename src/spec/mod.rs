@@ -351,19 +351,56 @@ impl GeneratorSpec {
 
     /// Build the generator. Streams are opened (and their first word read) here.
     pub fn build(&self, seed: Seed) -> Result<Box<dyn Generator>> {
+        self.build_part(seed, None)
+    }
+
+    /// Whether the source is a shell command's output (under a view or `pit:` too).
+    pub fn is_command(&self) -> bool {
+        self.stream_source()
+            .is_some_and(|s| matches!(s, Source::Command(_)))
+    }
+
+    /// Whether the source is a file's words (under a view or `pit:` too).
+    pub fn is_file(&self) -> bool {
+        self.stream_source()
+            .is_some_and(|s| matches!(s, Source::File(_)))
+    }
+
+    /// Where a stream source's bytes come from (under a view or `pit:` too).
+    fn stream_source(&self) -> Option<&Source> {
         match self {
-            GeneratorSpec::Stream { source, format } => Ok(Box::new(StreamGenerator::open(
-                source,
-                *format,
-                self.canonical(),
-            )?)),
+            GeneratorSpec::Stream { source, .. } => Some(source),
+            GeneratorSpec::Pit { inner, .. } | GeneratorSpec::View { inner, .. } => {
+                inner.stream_source()
+            }
+            _ => None,
+        }
+    }
+
+    /// Build part of a stream source: a shard's share of a file's words
+    /// ([`StreamGenerator::open_shard`]) or its format only, no words
+    /// ([`StreamGenerator::format_only`]); under a view or `pit:` the inner stream is the
+    /// one split. A seedable source is built whole (its checks
+    /// share their streams by units, see `check::battery`); `None` builds the source whole.
+    pub fn build_part(&self, seed: Seed, part: Option<StreamPart>) -> Result<Box<dyn Generator>> {
+        match self {
+            GeneratorSpec::Stream { source, format } => Ok(Box::new(match part {
+                None => StreamGenerator::open(source, *format, self.canonical())?,
+                Some(StreamPart::Shard(i, n)) => {
+                    StreamGenerator::open_shard(source, *format, self.canonical(), i, n)?
+                }
+                Some(StreamPart::FormatOnly) => {
+                    StreamGenerator::format_only(*format, self.canonical())
+                }
+            })),
             GeneratorSpec::Pit { sampler, inner } => Ok(Box::new(PitGenerator::new(
                 crate::sampler::registry::build(sampler)?,
-                inner.build(seed)?,
+                inner.build_part(seed, part)?,
             ))),
-            GeneratorSpec::View { view, inner } => {
-                Ok(Box::new(ViewGenerator::new(*view, inner.build(seed)?)?))
-            }
+            GeneratorSpec::View { view, inner } => Ok(Box::new(ViewGenerator::new(
+                *view,
+                inner.build_part(seed, part)?,
+            )?)),
             GeneratorSpec::Hash { hash, layout, .. } => {
                 let start = seed.within(32, &self.canonical())? as u32;
                 Ok(Box::new(HashGenerator::new(*hash, *layout, start)))
@@ -372,6 +409,15 @@ impl GeneratorSpec {
             GeneratorSpec::BuiltIn(b) => b.build(seed),
         }
     }
+}
+
+/// Which part of a stream source [`GeneratorSpec::build_part`] opens.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StreamPart {
+    /// Share `.0` (from 0) of `.1` of a file's words, for `run --shard`.
+    Shard(u32, u32),
+    /// The word format alone: no file is opened and no word can be read.
+    FormatOnly,
 }
 
 impl fmt::Display for GeneratorSpec {
