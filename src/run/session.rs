@@ -96,6 +96,12 @@ impl<'p> Session<'p> {
                 let mut partial = report.clone();
                 partial.generators = done.clone();
                 partial.generators.push(g.clone());
+                // A shard's counts go in its final report only: `merge` takes no partial
+                // report, and rewriting megabytes of counts after every check would cost a
+                // shard more than its checks.
+                for c in partial.generators.iter_mut().flat_map(|g| &mut g.checks) {
+                    c.outcome.tally = None;
+                }
                 policy::summarize(&mut partial);
                 observer.partial(&partial);
             };
