@@ -25,6 +25,7 @@ mod layers;
 mod numbers;
 mod partial;
 mod readme;
+mod recipes;
 mod reduced;
 mod reference_values;
 mod samplers;
