@@ -250,6 +250,16 @@ fn bad_shard_arguments_are_refused() {
         assert_eq!(o.status.code(), Some(2), "{shard} {spec}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "{shard} {spec}: {}", stderr(&o));
     }
+    for (extra, says) in [
+        (["--scene", "tiny"], "scene"),
+        (["--replicate", "2"], "--replicate"),
+    ] {
+        let mut a = vec!["run", "minstd", "--shard", "0/2", "-q", "--json", "-"];
+        a.extend(extra);
+        let o = run_in(d, &a);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{extra:?}: {}", stderr(&o));
+    }
 }
 
 #[test]

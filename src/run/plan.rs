@@ -263,6 +263,14 @@ impl RunPlan {
                      --profile and --check instead)",
                 ));
             }
+            if o.replicate > 0 {
+                return Err(Error::invalid(
+                    "--shard",
+                    "cannot be combined with --replicate: an additive check is suspect or not \
+                     only once its shards are merged (replicate a suspect check of the merged \
+                     report with a run of that check and another --seed)",
+                ));
+            }
             if let Some(s) = sources
                 .iter()
                 .find(|s| s.spec.reads_stdin() || s.spec.is_command())
