@@ -147,6 +147,22 @@ fn four_shards_of_standard_merge_to_one_run() {
     four_shards_equal_one_run(&["--profile", "standard"], 3 * 8);
 }
 
+/// Shares too small to be judged alone (a shard with no matrix at all, chi-squares with one
+/// cell left after pooling) still keep their counts, and the merge is the one run.
+#[test]
+fn shards_with_no_units_still_merge_to_the_run() {
+    let args = [
+        "minstd",
+        "--check",
+        "matrix-rank:n=3,l=8,s=8",
+        "--check",
+        "poker:n=16,k=2,d=2",
+        "--check",
+        "max-of-t:n=12,t=2,d=2",
+    ];
+    four_shards_equal_one_run(&args, 3);
+}
+
 #[test]
 fn merge_refuses_shards_of_different_runs_by_name() {
     let dir = tempfile::tempdir().unwrap();

@@ -74,12 +74,19 @@ enum Share {
 /// Count `units` units of an additive check and judge them alone, keeping the tally on the
 /// outcome for `merge`; an error or an early end is the row's outcome.
 fn counted_outcome(check: &dyn Check, input: &mut CheckInput<'_>, units: u64) -> Outcome {
-    let judged = check.count(input, units).and_then(|c| match c {
-        Counted::Done(o) => Ok(o),
+    let judged = check.count(input, units).map(|c| match c {
+        Counted::Done(o) => o,
         Counted::Tally(t) => {
-            let mut o = check.judge(input, &t)?;
+            // A share too small to be judged alone (a few units of many shards) still
+            // keeps its counts: only their sum is judged.
+            let mut o = check.judge(input, &t).unwrap_or_else(|e| {
+                let mut o = Outcome::new(Verdict::Info)
+                    .note(format!("this shard's share alone cannot be judged: {e}"));
+                o.samples = t.words;
+                o
+            });
             o.tally = Some(t);
-            Ok(o)
+            o
         }
     });
     judged.unwrap_or_else(|e| {
