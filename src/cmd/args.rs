@@ -71,6 +71,19 @@ pub enum Command {
     Schema(SchemaArgs),
     /// Compare two run reports check by check; exit 1 when a check that passed now fails.
     Compare(CompareArgs),
+    /// Join the shards of a sharded run (`run --shard i/N`) into one run report.
+    Merge(MergeArgs),
+}
+
+/// `merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' JSON reports, every index of the run once, in any order.
+    #[arg(required = true, value_name = "REPORT")]
+    pub reports: Vec<PathBuf>,
+    /// Write the merged run report here (`-`: stdout).
+    #[arg(long)]
+    pub json: Option<String>,
 }
 
 /// `schema`.
@@ -410,6 +423,11 @@ pub struct RunArgs {
     /// report is written where the first run's went (or to `--json`).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["specs", "until", "keep_going", "profile", "profile_file", "scene", "checks", "seed", "replicate"])]
     pub resume: Option<PathBuf>,
+    /// Do share INDEX (from 0) of COUNT of the run, for `merge` to join: additive checks
+    /// count their share of the run's streams, other checks run whole in one shard each, and
+    /// a file source is split into COUNT byte ranges.
+    #[arg(long, value_name = "INDEX/COUNT", conflicts_with_all = ["until", "resume"])]
+    pub shard: Option<String>,
     /// Threads, progress and summary.
     #[command(flatten)]
     pub console: ConsoleArgs,

@@ -41,6 +41,7 @@ pub fn command(args: &RunArgs) -> Result<u8> {
             Correction::Sidak => report::Correction::Sidak,
         },
         jobs: args.console.jobs,
+        shard: args.shard.clone(),
     };
     let resumed = args.resume.as_deref().map(read_saved).transpose()?;
     let (overrides, progressive) = match &resumed {

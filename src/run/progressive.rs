@@ -563,6 +563,7 @@ fn reports(
             seconds,
             replications: Vec::new(),
             adjusted_p: None,
+            shard: None,
         })
         .collect()
 }

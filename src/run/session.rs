@@ -10,6 +10,7 @@ use crate::check::BatteryOptions;
 use crate::generator::{Generator, Seed};
 use crate::outcome::{Outcome, Verdict};
 use crate::report::{CheckReport, GeneratorReport, Report};
+use crate::spec::StreamPart;
 use crate::{Error, Result};
 
 /// A plan with its sources open, ready to run.
@@ -24,7 +25,17 @@ impl<'p> Session<'p> {
         let opened = plan
             .sources
             .iter()
-            .map(|s| s.spec.build(Seed::Exact(s.seed)))
+            .map(|s| {
+                let part = plan
+                    .shard
+                    .map(|m| StreamPart::Shard(m.index.unwrap_or(0), m.count));
+                match part {
+                    Some(part) if !s.spec.is_seedable() => {
+                        s.spec.build_part(Seed::Exact(s.seed), Some(part))
+                    }
+                    _ => s.spec.build(Seed::Exact(s.seed)),
+                }
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(Session { plan, opened })
     }
@@ -87,11 +98,13 @@ impl<'p> Session<'p> {
         };
         let mut report = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
         policy::record_gate(&mut report, &plan.gate);
+        report.shard = plan.shard;
         let opts = BatteryOptions {
             bands: plan.gate.bands,
             progress: observer.checks(),
             replicate: plan.gate.replicate,
             parallel: plan.jobs != Some(1),
+            shard: plan.shard,
         };
         let battery = &plan.battery;
         observer.begin((plan.sources.len() * battery.checks.len()) as u64);
@@ -105,6 +118,12 @@ impl<'p> Session<'p> {
                 let mut partial = report.clone();
                 partial.generators = done.clone();
                 partial.generators.push(g.clone());
+                // A shard's counts go in its final report only: `merge` takes no partial
+                // report, and rewriting megabytes of counts after every check would cost a
+                // shard more than its checks.
+                for c in partial.generators.iter_mut().flat_map(|g| &mut g.checks) {
+                    c.outcome.tally = None;
+                }
                 policy::summarize(&mut partial);
                 observer.partial(&partial);
             };
@@ -130,6 +149,7 @@ impl<'p> Session<'p> {
                     seconds: 0.0,
                     replications: Vec::new(),
                     adjusted_p: None,
+                    shard: None,
                 }],
                 expected: None,
                 as_expected: None,
