@@ -6,6 +6,7 @@ mod battery_structure;
 mod battery_uniformity;
 mod bench_scenes;
 mod calibration;
+mod calibration_tails;
 mod chi2;
 mod cli;
 mod common;

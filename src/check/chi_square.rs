@@ -231,6 +231,15 @@ impl FrequencyCheck {
         Ok(())
     }
 
+    /// Pearson's X² of one replication's bin counts (`counts[v]` values in bin v, n in all)
+    /// and its d − 1 degrees of freedom; the p-value is [`pearson_pvalue`]`(df, X², n, d)`.
+    /// Public so that the statistic's null law can be sampled from multinomial counts
+    /// directly, at sizes too large to replicate through a generator.
+    pub fn statistic(&self, counts: &[u32]) -> (f64, f64) {
+        let e = self.n as f64 / self.d as f64;
+        (equal_cells_statistic(counts, e), (self.d - 1) as f64)
+    }
+
     fn once(&self, s: &mut KeyStream<'_>, counts: &mut [u32]) -> Result<Step> {
         counts.iter_mut().for_each(|c| *c = 0);
         let keys = s.keys();
@@ -257,8 +266,7 @@ impl FrequencyCheck {
             }
         }
         let e = self.n as f64 / d as f64;
-        let x = equal_cells_statistic(counts, e);
-        let df = (d - 1) as f64;
+        let (x, df) = self.statistic(counts);
         let p = pearson_pvalue(df, x, self.n, d)?;
         let (min, max) = counts
             .iter()

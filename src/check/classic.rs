@@ -246,6 +246,14 @@ impl ClassicCheck {
         Ok(c)
     }
 
+    /// The cells' exact null probabilities before pooling (what [`pearson`] is given with the
+    /// n counts of a replication). Public so that the statistic's null law — the counts are
+    /// multinomial(n; these) — can be sampled directly at sizes too large to replicate
+    /// through a generator.
+    pub fn cell_probs(&self) -> &[f64] {
+        &self.probs
+    }
+
     fn validate(&self) -> Result<()> {
         let e_max = self.probs.iter().cloned().fold(0.0, f64::max) * self.n as f64;
         let total: f64 = self.probs.iter().sum::<f64>() * self.n as f64;

@@ -271,6 +271,44 @@ impl MatrixRankCheck {
     pub fn uses_chi_square(&self) -> bool {
         self.n as f64 * rank_ln_deficiency_tail(self.l, 2).exp() >= 5.0
     }
+
+    /// The chi-square form's cells and their null probabilities: deficiency 0, 1, …,
+    /// top − 1 and ≥ top, top = min(L, 3).
+    pub fn cell_probs(&self) -> Vec<f64> {
+        let (l, top) = (self.l, self.l.min(3));
+        (0..=top)
+            .map(|d| {
+                if d < top {
+                    rank_ln_probability(l, l, l - d)
+                } else {
+                    rank_ln_deficiency_tail(l, d)
+                }
+                .exp()
+            })
+            .collect()
+    }
+
+    /// The chi-square form's verdict on the deficiency counts of the n matrices
+    /// (`counts[j]` of deficiency j): Pearson's X² over [`Self::cell_probs`]'s cells, pooled
+    /// to expected ≥ 5, its degrees of freedom and p = P(χ² ≥ X²) in both tails. Public so
+    /// that the statistic's null law (multinomial counts) can be sampled directly.
+    pub fn chi_square(&self, counts: &[u64]) -> Result<(f64, f64, PValue)> {
+        let top = self.l.min(3) as usize;
+        let mut obs = Vec::new();
+        let mut exp = Vec::new();
+        for (d, prob) in self.cell_probs().into_iter().enumerate() {
+            obs.push(if d < top {
+                counts.get(d).copied().unwrap_or(0)
+            } else {
+                counts.iter().skip(d).sum()
+            });
+            exp.push(self.n as f64 * prob);
+        }
+        let (obs, exp) = chi2::pool_cells(&obs, &exp, 5.0)?;
+        let x = chi2::statistic(&obs, &exp)?;
+        let df = (obs.len() - 1) as f64;
+        Ok((x, df, chi2::pvalue(df, x)?))
+    }
 }
 
 /// Fills L×L matrices row after row from a stream of s-bit chunks and collects deficiencies.
@@ -419,27 +457,7 @@ impl Check for MatrixRankCheck {
             .figure("max_deficiency", max_def)
             .figure("min_rank", l - max_def);
         let p = if self.uses_chi_square() {
-            // Cells: deficiency 0, 1, 2, ≥ 3 (those possible for this L).
-            let top = l.min(3);
-            let mut obs = Vec::new();
-            let mut exp = Vec::new();
-            for d in 0..=top {
-                let o_d: u64 = if d < top {
-                    counts.get(d as usize).copied().unwrap_or(0)
-                } else {
-                    counts.iter().skip(d as usize).sum()
-                };
-                let ln_p = if d < top {
-                    rank_ln_probability(l, l, l - d)
-                } else {
-                    rank_ln_deficiency_tail(l, d)
-                };
-                obs.push(o_d);
-                exp.push(self.n as f64 * ln_p.exp());
-            }
-            let (obs, exp) = chi2::pool_cells(&obs, &exp, 5.0)?;
-            let x = chi2::statistic(&obs, &exp)?;
-            let df = (obs.len() - 1) as f64;
+            let (x, df, p) = self.chi_square(&counts)?;
             o = o.figure("chi2", x).figure("df", df).figure(
                 "expected_fraction_full_rank",
                 rank_ln_probability(l, l, l).exp(),
@@ -448,7 +466,7 @@ impl Check for MatrixRankCheck {
                 name: "chi2".into(),
                 value: x,
             });
-            chi2::pvalue(df, x)?
+            p
         } else {
             // The largest deficiency D over n matrices, exactly.
             let nf = self.n as f64;
