@@ -38,22 +38,23 @@ pub enum Streams {
     Global,
 }
 
-/// One rendered image.
-#[derive(Debug, Clone, Serialize)]
+/// One rendered image. Fields in alphabetical order: the order of the `render` document,
+/// which has always listed them so.
+#[derive(Debug, Clone, Serialize, schemars::JsonSchema)]
 pub struct Image {
     /// What it shows.
     pub label: String,
+    /// Pixel values, row-major.
+    #[serde(skip)]
+    pub pixels: Vec<f64>,
+    /// RMSE against the reference image (filled in by [`render_all`]).
+    pub rmse: Option<f64>,
+    /// Seconds spent.
+    pub seconds: f64,
     /// Side in pixels.
     pub size: usize,
     /// Samples per pixel.
     pub spp: u64,
-    /// Seconds spent.
-    pub seconds: f64,
-    /// RMSE against the reference image (filled in by [`render_all`]).
-    pub rmse: Option<f64>,
-    /// Pixel values, row-major.
-    #[serde(skip)]
-    pub pixels: Vec<f64>,
 }
 
 /// Render one image.

@@ -6,16 +6,58 @@ use crate::cmd::args::{DistArgs, DistKind, TableArgs, TableFormat, TableKind};
 use rngharness::report::Envelope;
 use rngharness::stats::{PValue, chi2, discrete, kolmogorov, ks, smirnov, tables};
 use rngharness::{Error, Result};
+use schemars::JsonSchema;
 use serde::Serialize;
-use serde_json::json;
+
+/// A distribution's parameters and the point it is evaluated at, as given on the command
+/// line (fields in alphabetical order, the order the document has always had).
+#[derive(Debug, Clone, Copy, Serialize, JsonSchema)]
+#[serde(untagged)]
+pub enum DistParams {
+    /// `ks` and `smirnov`: the statistic d of n points.
+    Sample {
+        /// The statistic D_n (or D_n^+).
+        d: f64,
+        /// The number of points.
+        n: u64,
+    },
+    /// `kolmogorov`: the point x of H(x).
+    Point {
+        /// The point.
+        x: f64,
+    },
+    /// `chi2`: the point x with df degrees of freedom.
+    Chi2 {
+        /// Degrees of freedom.
+        df: f64,
+        /// The point.
+        x: f64,
+    },
+    /// `poisson`: k events of mean λ.
+    Poisson {
+        /// The count.
+        k: u64,
+        /// The mean.
+        lambda: f64,
+    },
+    /// `binomial`: k successes in n trials of probability p.
+    Binomial {
+        /// The count.
+        k: u64,
+        /// The trials.
+        n: u64,
+        /// The success probability.
+        p: f64,
+    },
+}
 
 /// What `dist` prints.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, JsonSchema)]
 pub struct DistValue {
     /// The distribution's name.
     pub distribution: &'static str,
     /// Its parameters and the point.
-    pub params: serde_json::Value,
+    pub params: DistParams,
     /// The lower tail, P(X ≤ x).
     pub cdf: f64,
     /// The upper tail (P(X ≥ x); for continuous laws equal to P(X > x)).
@@ -34,7 +76,7 @@ pub struct DistValue {
 
 fn from_logs(
     distribution: &'static str,
-    params: serde_json::Value,
+    params: DistParams,
     ln_cdf: f64,
     ln_sf: f64,
     convention: &'static str,
@@ -56,7 +98,7 @@ fn from_logs(
 /// From values and logs each computed directly ([cdf, sf], [ln cdf, ln sf]).
 fn from_values(
     distribution: &'static str,
-    params: serde_json::Value,
+    params: DistParams,
     values: [f64; 2],
     logs: [f64; 2],
     convention: &'static str,
@@ -70,7 +112,7 @@ fn from_values(
 
 fn from_pvalue(
     distribution: &'static str,
-    params: serde_json::Value,
+    params: DistParams,
     p: PValue,
     convention: &'static str,
 ) -> DistValue {
@@ -93,7 +135,7 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
             // and the log of a tail near 1 from the small tail's value.
             from_values(
                 "ks",
-                json!({ "n": n, "d": d }),
+                DistParams::Sample { d, n },
                 [ks::cdf(n, d)?, ks::sf(n, d)?],
                 [ks::ln_cdf(n, d)?, ks::ln_sf(n, d)?],
                 CONT,
@@ -108,7 +150,7 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
             }
             from_logs(
                 "kolmogorov",
-                json!({ "x": x }),
+                DistParams::Point { x },
                 kolmogorov::ln_cdf(x),
                 kolmogorov::ln_sf(x),
                 CONT,
@@ -116,7 +158,7 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
         }
         DistKind::Smirnov { n, d } => from_values(
             "smirnov",
-            json!({ "n": n, "d": d }),
+            DistParams::Sample { d, n },
             [smirnov::cdf(n, d)?, smirnov::sf(n, d)?],
             [smirnov::ln_cdf(n, d)?, smirnov::ln_sf(n, d)?],
             CONT,
@@ -129,7 +171,7 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
                 ));
             }
             let (ln_cdf, ln_sf) = chi2::ln_tails(df, x)?;
-            from_logs("chi2", json!({ "df": df, "x": x }), ln_cdf, ln_sf, CONT)
+            from_logs("chi2", DistParams::Chi2 { df, x }, ln_cdf, ln_sf, CONT)
         }
         DistKind::Poisson { lambda, k } => {
             if lambda.is_nan() || lambda <= 0.0 {
@@ -139,11 +181,11 @@ pub fn evaluate(kind: &DistKind) -> Result<DistValue> {
                 ));
             }
             let p = discrete::poisson_pvalue(lambda, k)?;
-            from_pvalue("poisson", json!({ "lambda": lambda, "k": k }), p, DISC)
+            from_pvalue("poisson", DistParams::Poisson { k, lambda }, p, DISC)
         }
         DistKind::Binomial { n, p, k } => {
             let pv = discrete::binomial_pvalue(n, p, k)?;
-            from_pvalue("binomial", json!({ "n": n, "p": p, "k": k }), pv, DISC)
+            from_pvalue("binomial", DistParams::Binomial { k, n, p }, pv, DISC)
         }
     })
 }
@@ -196,7 +238,9 @@ fn table_text(args: &TableArgs) -> Result<String> {
             Ok(match args.format {
                 TableFormat::Text => t.to_text(),
                 TableFormat::Csv => t.to_csv(),
-                TableFormat::Json => Envelope::new("table").wrap(&t).to_json(),
+                TableFormat::Json => Envelope::new("table")
+                    .wrap(&tables::Table::Kolmogorov(t))
+                    .to_json(),
             })
         }
         TableKind::KsCritical => {
@@ -205,7 +249,9 @@ fn table_text(args: &TableArgs) -> Result<String> {
             Ok(match args.format {
                 TableFormat::Text => t.to_text(),
                 TableFormat::Csv => t.to_csv(),
-                TableFormat::Json => Envelope::new("table").wrap(&t).to_json(),
+                TableFormat::Json => Envelope::new("table")
+                    .wrap(&tables::Table::KsCritical(t))
+                    .to_json(),
             })
         }
     }

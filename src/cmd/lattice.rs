@@ -10,6 +10,39 @@ use rngharness::run::policy;
 use rngharness::spec::GeneratorSpec;
 use rngharness::theory::spectral::{self, SpectralReport};
 use rngharness::{Error, Result};
+use schemars::JsonSchema;
+use serde::Serialize;
+
+/// The `lattice` document's body (fields in alphabetical order: the order the document has
+/// always had).
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct LatticeDocument {
+    /// T: the spectral test ran for t = 2..=T.
+    pub dims: usize,
+    /// One entry per generator named, in the order given.
+    pub generators: Vec<LatticeEntry>,
+    /// The lag of the pictures' tuples (`--lag`).
+    pub lag: usize,
+    /// The stride L: tuples of every L-th output (`--stride`).
+    pub stride: u64,
+}
+
+/// One generator of the `lattice` document.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct LatticeEntry {
+    /// The verdict's notes (why an LCG's lattice is judged poor).
+    pub notes: Vec<String>,
+    /// The pictures written, as paths.
+    pub plots: Vec<String>,
+    /// The seed of the pictures (reduced into an LCG's valid seeds when needed).
+    pub seed: u64,
+    /// The generator, in canonical form.
+    pub spec: String,
+    /// The spectral test, for an LCG; null for generators without LCG structure.
+    pub spectral: Option<SpectralReport>,
+    /// SKIPPED (no LCG structure), or the verdict on the lattice.
+    pub verdict: Verdict,
+}
 
 /// The spectral table as text.
 pub fn table(name: &str, r: &SpectralReport) -> String {
@@ -88,7 +121,7 @@ pub fn parse_dims(text: &str) -> Result<usize> {
 /// text, every picture, and the command to rerun.
 fn page(
     envelope: &Envelope,
-    entries: &[serde_json::Value],
+    entries: &[LatticeEntry],
     text: &str,
     files: &[(std::path::PathBuf, String)],
 ) -> String {
@@ -97,28 +130,18 @@ fn page(
     let rows: Vec<Vec<String>> = entries
         .iter()
         .map(|e| {
-            let verdict: Verdict =
-                serde_json::from_value(e["verdict"].clone()).unwrap_or(Verdict::Info);
-            let min_s = e["spectral"]["min_s"]
-                .as_f64()
-                .map(|s| format!("{s:.4}"))
+            let min_s = e
+                .spectral
+                .as_ref()
+                .map(|r| format!("{:.4}", r.min_s))
                 .unwrap_or_else(|| "-".into());
-            let notes = e["notes"]
-                .as_array()
-                .map(|n| {
-                    n.iter()
-                        .filter_map(|x| x.as_str())
-                        .collect::<Vec<_>>()
-                        .join("; ")
-                })
-                .unwrap_or_default();
-            let why = match &verdict {
+            let why = match &e.verdict {
                 Verdict::Skipped { reason } => reason.clone(),
-                _ => notes,
+                _ => e.notes.join("; "),
             };
             vec![
-                cell(e["spec"].as_str().unwrap_or("-")),
-                verdict_cell(&verdict),
+                cell(&e.spec),
+                verdict_cell(&e.verdict),
                 num(&min_s),
                 cell(&why),
             ]
@@ -143,7 +166,6 @@ fn page(
 
 /// `rngharness lattice …`; returns the exit status.
 pub fn command(args: &LatticeArgs) -> Result<u8> {
-    use serde_json::json;
     let max_t = parse_dims(&args.dims)?;
     if args.stride == 0 {
         return Err(Error::invalid(
@@ -227,27 +249,28 @@ pub fn command(args: &LatticeArgs) -> Result<u8> {
                 add("triples", pics.triples);
             }
         }
-        entries.push(json!({
-            "spec": name,
-            "seed": seed_here,
-            "spectral": report,
-            "verdict": verdict,
-            "notes": notes,
-            "plots": plots,
-        }));
+        entries.push(LatticeEntry {
+            notes,
+            plots,
+            seed: seed_here,
+            spec: name,
+            spectral: report,
+            verdict,
+        });
     }
     if merits.len() >= 2 && args.plot != LatticePlot::None {
         let p = args.out.join("lattice-merit.svg");
         files.push((p, merit_plot(&merits)?));
     }
-    let doc = json!({
-        "dims": max_t,
-        "stride": args.stride,
-        "lag": args.lag,
-        "generators": entries,
-    });
     let envelope = Envelope::new("lattice");
+    let doc = LatticeDocument {
+        dims: max_t,
+        generators: entries,
+        lag: args.lag,
+        stride: args.stride,
+    };
     let json_text = envelope.wrap(&doc).to_json();
+    let entries = doc.generators;
     for (p, svg) in &files {
         output::file(p, svg.as_bytes())?;
     }

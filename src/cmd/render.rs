@@ -5,6 +5,24 @@ use crate::cmd::args::RenderArgs;
 use rngharness::bench::picture;
 use rngharness::report::Envelope;
 use rngharness::{Error, Result};
+use schemars::JsonSchema;
+use serde::Serialize;
+
+/// The `render` document's body.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct RenderDocument {
+    /// The pictures, in the order rendered (the reference last).
+    pub images: Vec<RenderedImage>,
+}
+
+/// One picture of the `render` document.
+#[derive(Debug, Serialize, JsonSchema)]
+pub struct RenderedImage {
+    /// The PNG written.
+    pub file: String,
+    /// What it shows, how it was made and its error against the reference.
+    pub image: picture::Image,
+}
 
 /// `rngharness render`.
 pub fn command(args: &RenderArgs) -> Result<u8> {
@@ -41,9 +59,12 @@ pub fn command(args: &RenderArgs) -> Result<u8> {
                 .unwrap_or_else(|| "-".into()),
             img.seconds
         );
-        summary.push(serde_json::json!({ "file": path.display().to_string(), "image": img }));
+        summary.push(RenderedImage {
+            file: path.display().to_string(),
+            image: img.clone(),
+        });
     }
-    let body = serde_json::json!({ "images": summary });
+    let body = RenderDocument { images: summary };
     let j = Envelope::new("render").wrap(&body).to_json();
     output::file(&args.out.join("render.json"), j.as_bytes())?;
     Ok(0)

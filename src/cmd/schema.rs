@@ -3,14 +3,13 @@
 //! output, committed (a test fails when it is stale).
 
 use super::args::{SchemaArgs, SchemaKind};
+use super::dist::DistValue;
+use super::lattice::LatticeDocument;
 use super::output;
+use super::render::RenderDocument;
 use super::sampler::SamplerReport;
 use rngharness::Result;
 use rngharness::report::schema::document;
-use std::collections::BTreeMap;
-
-/// A body the schema does not describe field by field yet: any JSON object.
-type Open = BTreeMap<String, serde_json::Value>;
 
 /// The schema text of one kind of document.
 pub fn text(kind: SchemaKind) -> String {
@@ -19,10 +18,10 @@ pub fn text(kind: SchemaKind) -> String {
         SchemaKind::Sampler => document::<SamplerReport>("sampler"),
         SchemaKind::Bench => document::<rngharness::bench::BenchReport>("bench"),
         SchemaKind::Plan => document::<rngharness::scene::Plan>("plan"),
-        SchemaKind::Lattice => document::<Open>("lattice"),
-        SchemaKind::Dist => document::<Open>("dist"),
-        SchemaKind::Table => document::<Open>("table"),
-        SchemaKind::Render => document::<Open>("render"),
+        SchemaKind::Lattice => document::<LatticeDocument>("lattice"),
+        SchemaKind::Dist => document::<DistValue>("dist"),
+        SchemaKind::Table => document::<rngharness::stats::tables::Table>("table"),
+        SchemaKind::Render => document::<RenderDocument>("render"),
         SchemaKind::Compare => document::<rngharness::report::compare::Comparison>("compare"),
     }
 }

@@ -14,7 +14,7 @@ use std::fmt::Write;
 pub const CLASSIC_ALPHAS: [f64; 4] = [0.10, 0.05, 0.01, 0.001];
 
 /// One row of the table of H(x).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KolmogorovRow {
     /// x = √n·D_n.
     pub x: f64,
@@ -25,7 +25,7 @@ pub struct KolmogorovRow {
 }
 
 /// A critical value: the x with 1 − H(x) = alpha.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct CriticalValue {
     /// Significance level.
     pub alpha: f64,
@@ -33,8 +33,19 @@ pub struct CriticalValue {
     pub x: f64,
 }
 
+/// What `rngharness table --format json` writes after the envelope: one of the tables, as
+/// it is (the variant is told by its fields).
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(untagged)]
+pub enum Table {
+    /// `table kolmogorov`.
+    Kolmogorov(KolmogorovTable),
+    /// `table ks-critical`.
+    KsCritical(KsCriticalTable),
+}
+
 /// H(x) for x = 0.20, 0.21, …, 3.00 and the critical values at [`CLASSIC_ALPHAS`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KolmogorovTable {
     /// 281 rows, x from 0.20 to 3.00 in steps of 0.01 (x = i/100 exactly rounded).
     pub rows: Vec<KolmogorovRow>,
@@ -164,7 +175,7 @@ pub fn ks_critical_value(n: u64, alpha: f64) -> Result<f64> {
 }
 
 /// Exact two-sided critical values of D_n, one row per n, one column per alpha.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KsCriticalTable {
     /// The significance levels (columns).
     pub alphas: Vec<f64>,

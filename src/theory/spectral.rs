@@ -95,21 +95,10 @@ pub const EXACT_PLANES_MAX_M: u128 = 1 << 16;
 /// "exceptionally good" (TAOCP vol. 2, 3rd ed., §3.3.4, after Table 1).
 pub const KNUTH_MU_PASS: f64 = 0.1;
 
-/// The spectral test in one dimension t.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// The spectral test in one dimension t. Fields in alphabetical order: the order of the
+/// `lattice` document, which has always listed them so.
+#[derive(Clone, Debug, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SpectralDim {
-    /// The dimension t.
-    pub t: usize,
-    /// ν_t², the exact squared length of the shortest nonzero vector of L*_t.
-    pub nu2: u128,
-    /// ν_t = √(ν_t²).
-    pub nu: f64,
-    /// A shortest vector h (canonical: first nonzero entry positive; the lexicographically
-    /// least among shortest vectors of equal length).
-    pub shortest: Vec<i128>,
-    /// 1/ν_t: the distance between adjacent hyperplanes h·u ∈ const + Z, in units of the
-    /// unit cube.
-    pub spacing: f64,
     /// Number of hyperplanes of the family h·u ∈ Z that carry the points of the lattice
     /// L_t ∩ [0, 1)^t (the t-tuples of the LCG with c = 0, over all seeds). Exact (counted
     /// over all m points) when `hyperplanes_exact`, i.e. m ≤ [`EXACT_PLANES_MAX_M`];
@@ -118,31 +107,44 @@ pub struct SpectralDim {
     pub hyperplanes: u128,
     /// Whether `hyperplanes` was counted point by point (m ≤ [`EXACT_PLANES_MAX_M`]).
     pub hyperplanes_exact: bool,
-    /// Knuth's figure of merit μ_t = π^(t/2)·ν_t^t / (Γ(t/2 + 1)·m).
-    pub mu: f64,
-    /// The normalised merit S_t = ν_t / (γ_t^(1/2)·m^(1/t)) ∈ (0, 1] (see [`hermite_gamma`]).
-    pub s: f64,
-    /// Marsaglia's upper bound (t!·m)^(1/t) on the number of hyperplanes needed.
-    pub marsaglia_bound: f64,
     /// Knuth's threshold ν_t ≥ 2^(30/t) for 2 ≤ t ≤ 6 ([`knuth_nu_ok`]); `None` outside.
     pub knuth_ok: Option<bool>,
+    /// Marsaglia's upper bound (t!·m)^(1/t) on the number of hyperplanes needed.
+    pub marsaglia_bound: f64,
+    /// Knuth's figure of merit μ_t = π^(t/2)·ν_t^t / (Γ(t/2 + 1)·m).
+    pub mu: f64,
+    /// ν_t = √(ν_t²).
+    pub nu: f64,
+    /// ν_t², the exact squared length of the shortest nonzero vector of L*_t.
+    pub nu2: u128,
+    /// The normalised merit S_t = ν_t / (γ_t^(1/2)·m^(1/t)) ∈ (0, 1] (see [`hermite_gamma`]).
+    pub s: f64,
+    /// A shortest vector h (canonical: first nonzero entry positive; the lexicographically
+    /// least among shortest vectors of equal length).
+    pub shortest: Vec<i128>,
+    /// 1/ν_t: the distance between adjacent hyperplanes h·u ∈ const + Z, in units of the
+    /// unit cube.
+    pub spacing: f64,
+    /// The dimension t.
+    pub t: usize,
 }
 
-/// The spectral test of an LCG for t = 2..=T.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// The spectral test of an LCG for t = 2..=T. Fields in alphabetical order, as
+/// [`SpectralDim`]'s.
+#[derive(Clone, Debug, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SpectralReport {
-    /// The modulus m.
-    pub m: u128,
     /// The multiplier a.
     pub a: u128,
-    /// The stride L: the tuples are of every L-th output.
-    pub stride: u64,
-    /// The multiplier of the strided sequence, a^L mod m, whose lattice is tested.
-    pub multiplier: u128,
     /// One entry per dimension, t = 2, 3, …, T.
     pub dims: Vec<SpectralDim>,
+    /// The modulus m.
+    pub m: u128,
     /// M_T = min over t of S_t.
     pub min_s: f64,
+    /// The multiplier of the strided sequence, a^L mod m, whose lattice is tested.
+    pub multiplier: u128,
+    /// The stride L: the tuples are of every L-th output.
+    pub stride: u64,
 }
 
 /// Runs the exact spectral test of the LCG with modulus `m` and multiplier `a` (the increment
