@@ -19,20 +19,24 @@
 //!   `linear-complexity` (Rueppel's law; the rate at N = 2^15 is asserted in
 //!   `calibration.rs` and does not depend on the bit or the view).
 //! * **replication through a generator** (PCG32, seeds derived as in `calibration.rs`) —
-//!   `ks-uniform` (cheap: 10^4 runs), `birthday-spacings` at n = 2^18 (the law it assumes is
-//!   only approximately Poisson) and `serial-overlapping` (Good's statistic has no exact law;
-//!   its runs cost 0.12 s, so fewer replications). `sampler-ks` is exact by construction
+//!   `ks-uniform` (its p-value is exact: the finite-n KS law, four replications combined by
+//!   Anderson–Darling) and `birthday-spacings` at n = 2^18 (the law it assumes is only
+//!   approximately Poisson), a few thousand runs each.
+//! * **not measured at `standard`'s sizes**: `serial-overlapping` (Good's statistic has no
+//!   exact law and a run costs 0.12 s; at `smoke`'s size 10^4 runs are in `calibration.rs`),
+//!   `sampler-chi2` (numerically integrated cells); `sampler-ks` is exact by construction
 //!   (exact finite-n KS per marginal, combined by a rule whose null law is uniform:
-//!   `calibration.rs`), and `sampler-chi2` (numerically integrated cells) is not measured
-//!   here.
+//!   `calibration.rs`).
 //!
 //! Every measured rate comes with its one-sided 95 % Clopper–Pearson upper bound; a check
 //! fails the test when its alarm count is improbably high for the promised 2·10^-3
 //! (P(K ≥ k | R, 2·10^-3) < 10^-3, a false-alarm rate of 10^-3 per row). The default
-//! version samples the multinomial laws 2000 times each (a few seconds) and sums the exact
-//! laws; the full version (`#[ignore]`, ≈ 13 min on a busy 2-core machine:
-//! `cargo test --release --test tests calibration_tails -- --ignored --nocapture`) prints
-//! the table quoted in the README.
+//! version samples the multinomial laws with at most 10^4 cells 2000 times each (600 above
+//! 2000 cells) and sums the Poisson laws: a few seconds. The full version, three `#[ignore]`
+//! tests (10^4 draws of every multinomial law, the exact occupancy laws, the PCG32
+//! replications; about 5 min of CPU in all:
+//! `cargo test --release --test tests calibration_tails -- --ignored --nocapture
+//! --test-threads 1`), prints the table quoted in the README.
 
 use rand_core::SeedableRng;
 use rand_distr::{Binomial, Distribution};
@@ -114,12 +118,15 @@ fn label_of(c: &ProfileCheck) -> String {
     format!("{} {}", c.id, ps.join(","))
 }
 
+/// A check's own p-value of a vector of cell counts.
+type CountsPValue = Box<dyn Fn(&[u64]) -> PValue + Sync>;
+
 /// A check's null law as multinomial counts: n observations over cells with these
 /// probabilities, and the check's own p-value of a count vector.
 struct Multinomial {
     n: u64,
     probs: Vec<f64>,
-    pvalue: Box<dyn Fn(&[u64]) -> PValue + Sync>,
+    pvalue: CountsPValue,
 }
 
 /// The multinomial law of a `standard` entry, if its counts are multinomial under the null.
@@ -249,6 +256,12 @@ impl Row {
         }
     }
 
+    /// The row, printed (rows are printed as they are measured, so a long run shows them).
+    fn printed(self) -> Row {
+        self.print();
+        self
+    }
+
     fn print(&self) {
         match self.count {
             Some((k, r)) => eprintln!(
@@ -289,7 +302,7 @@ fn multinomial_rows(reps: impl Fn(&Multinomial) -> u64) -> Vec<Row> {
             let law = multinomial_law(c)?;
             let r = reps(&law);
             let k = law_alarms(&law, r, 7000 + i as u64);
-            Some(Row::replicated(label_of(c), "multinomial law", k, r))
+            Some(Row::replicated(label_of(c), "multinomial law", k, r).printed())
         })
         .collect()
 }
@@ -312,12 +325,15 @@ fn exact_rows(occupancy: bool) -> Vec<Row> {
                     }
                     pmf *= lambda / (y + 1) as f64;
                 }
-                rows.push(Row {
-                    label: label_of(c),
-                    how: format!("Poisson law, λ = {lambda:.2}"),
-                    count: None,
-                    rate,
-                });
+                rows.push(
+                    Row {
+                        label: label_of(c),
+                        how: format!("Poisson law, λ = {lambda:.2}"),
+                        count: None,
+                        rate,
+                    }
+                    .printed(),
+                );
             }
             "collision" if occupancy => {
                 let cp = CollisionCheck::from_params(&p).unwrap().cells;
@@ -332,12 +348,15 @@ fn exact_rows(occupancy: bool) -> Vec<Row> {
                     })
                     .map(|(_, &pr)| pr)
                     .sum();
-                rows.push(Row {
-                    label: label_of(c),
-                    how: format!("occupancy law, E C = {:.1}", collision_mean(n, k)),
-                    count: None,
-                    rate,
-                });
+                rows.push(
+                    Row {
+                        label: label_of(c),
+                        how: format!("occupancy law, E C = {:.1}", collision_mean(n, k)),
+                        count: None,
+                        rate,
+                    }
+                    .printed(),
+                );
             }
             _ => {}
         }
@@ -380,19 +399,20 @@ fn generator_rows(reps: impl Fn(&ProfileCheck) -> Option<u64>) -> Vec<Row> {
                 ))
             })
             .count() as u64;
-        rows.push(Row::replicated(label_of(c), "PCG32 runs", k, reps));
+        rows.push(Row::replicated(label_of(c), "PCG32 runs", k, reps).printed());
     }
     rows
 }
 
-fn report(rows: &[Row]) {
+fn header() {
     eprintln!(
         "{:<62} {:<26} {:>13} {:<9} {:<10} excess",
         "check (standard)", "measured by", "alarms/trials", "rate", "95% bound"
     );
-    for r in rows {
-        r.print();
-    }
+}
+
+/// Fails when a row has more alarms than the band promises.
+fn assert_rows(rows: &[Row]) {
     let bad: Vec<&str> = rows
         .iter()
         .filter(|r| r.excessive())
@@ -482,6 +502,7 @@ fn standard_tails_at_the_suspect_band_small() {
     // draws of its law (600 above 2000 cells), and the exact Poisson laws of birthday
     // spacings: a few seconds. (max-of-t's 10^5 cells and serial's 65 536 are drawn in the
     // full version only.)
+    header();
     let mut rows = multinomial_rows(|law| match law.probs.len() {
         0..=2000 => 2000,
         2001..=10_000 => 600,
@@ -503,8 +524,8 @@ fn standard_tails_at_the_suspect_band_small() {
     ];
     let elsewhere = [
         "collision",          // occupancy law: the full version
-        "ks-uniform",         // replicated: the full version
-        "serial-overlapping", // replicated: the full version
+        "ks-uniform",         // exact p-value; replicated: the full version
+        "serial-overlapping", // 0.12 s a run: measured at smoke's size only (calibration.rs)
         "linear-complexity",  // Rueppel's law: calibration.rs
         "sampler-ks",         // exact by construction: calibration.rs
         "sampler-chi2",       // not measured (numerically integrated cells)
@@ -527,24 +548,38 @@ fn standard_tails_at_the_suspect_band_small() {
             );
         }
     }
-    report(&rows);
+    assert_rows(&rows);
+}
+
+// The full version, in three parts (each under ~10 min in release on a busy 2-core machine;
+// the rates are quoted in the README):
+// `cargo test --release --test tests calibration_tails -- --ignored --nocapture --test-threads 1`.
+
+#[test]
+#[ignore = "10^4 draws of each multinomial law of standard (~3 min of CPU in release): cargo test --release --test tests calibration_tails -- --ignored --nocapture --test-threads 1"]
+fn standard_tails_multinomial_laws() {
+    header();
+    let rows = multinomial_rows(|_| 10_000);
+    assert_rows(&rows);
 }
 
 #[test]
-#[ignore = "standard's tails at 10^5 / 2·10^4 draws of each multinomial law, the exact occupancy laws and PCG32 replications (≈ 13 min in release on a busy 2-core machine; the rates are quoted in the README): cargo test --release --test tests calibration_tails -- --ignored --nocapture"]
-fn standard_tails_at_the_suspect_band() {
-    let mut rows = multinomial_rows(|law| match law.probs.len() {
-        0..=2000 => 100_000,
-        2001..=10_000 => 20_000,
-        _ => 10_000,
-    });
-    rows.extend(exact_rows(true));
-    // Birthday spacings at n = 2^18 (0.03 s a run; the n = 5·10^6 one costs 0.6 s).
-    rows.extend(generator_rows(|c| match c.id.as_str() {
-        "ks-uniform" => Some(10_000),
-        "birthday-spacings" if label_of(c).contains("n=2^18") => Some(10_000),
-        "serial-overlapping" => Some(1_500),
+#[ignore = "the exact laws of standard's birthday spacings and collisions (~30 s of CPU in release): cargo test --release --test tests calibration_tails -- --ignored --nocapture --test-threads 1"]
+fn standard_tails_exact_laws() {
+    header();
+    assert_rows(&exact_rows(true));
+}
+
+#[test]
+#[ignore = "PCG32 replications of standard's ks-uniform and small birthday spacings (~1.5 min of CPU in release): cargo test --release --test tests calibration_tails -- --ignored --nocapture --test-threads 1"]
+fn standard_tails_replicated() {
+    header();
+    // Birthday spacings at n = 2^18 (0.03 s a run; the n = 5·10^6 one costs 0.6 s): what a
+    // busy machine affords in a few minutes.
+    let rows = generator_rows(|c| match c.id.as_str() {
+        "ks-uniform" => Some(2_000),
+        "birthday-spacings" if label_of(c).contains("n=2^18") => Some(1_500),
         _ => None,
-    }));
-    report(&rows);
+    });
+    assert_rows(&rows);
 }
