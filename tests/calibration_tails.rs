@@ -19,8 +19,8 @@
 //!   `linear-complexity` (Rueppel's law; the rate at N = 2^15 is asserted in
 //!   `calibration.rs` and does not depend on the bit or the view).
 //! * **replication through a generator** (PCG32, seeds derived as in `calibration.rs`) —
-//!   `ks-uniform` (its p-value is exact: the finite-n KS law, four replications combined by
-//!   Anderson–Darling) and `birthday-spacings` at n = 2^18 (the law it assumes is only
+//!   `ks-uniform` (its p-value is near-exact: the finite-n KS law, four replications
+//!   combined by Anderson–Darling) and `birthday-spacings` at n = 2^18 (the law it assumes is only
 //!   approximately Poisson), a few thousand runs each.
 //! * **not measured at `standard`'s sizes**: `serial-overlapping` (Good's statistic has no
 //!   exact law and a run costs 0.12 s; at `smoke`'s size 10^4 runs are in `calibration.rs`),
@@ -524,7 +524,7 @@ fn standard_tails_at_the_suspect_band_small() {
     ];
     let elsewhere = [
         "collision",          // occupancy law: the full version
-        "ks-uniform",         // exact p-value; replicated: the full version
+        "ks-uniform",         // near-exact p-value; replicated: the full version
         "serial-overlapping", // 0.12 s a run: measured at smoke's size only (calibration.rs)
         "linear-complexity",  // Rueppel's law: calibration.rs
         "sampler-ks",         // exact by construction: calibration.rs
