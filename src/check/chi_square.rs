@@ -269,6 +269,18 @@ impl FrequencyCheck {
         Ok(None)
     }
 
+    /// Pearson's X² of one replication's bin counts (`counts[v]` values in bin v) and its
+    /// d − 1 degrees of freedom; the p-value is [`pearson_pvalue`]`(df, X², n, d)`. Public so
+    /// that the statistic's null law can be sampled from multinomial counts directly, at
+    /// sizes too large to replicate through a generator.
+    pub fn statistic<C: Copy + Into<u64>>(&self, counts: &[C]) -> (f64, f64) {
+        let n: u64 = counts.iter().map(|&c| c.into()).sum();
+        (
+            equal_cells_statistic(counts, n as f64 / self.d as f64),
+            (self.d - 1) as f64,
+        )
+    }
+
     /// One replication's result from its counts of `n` values, read from `samples` words.
     fn judge_counts<C: Copy + Into<u64>>(
         &self,
@@ -279,8 +291,7 @@ impl FrequencyCheck {
     ) -> Result<Step> {
         let d = self.d;
         let e = n as f64 / d as f64;
-        let x = equal_cells_statistic(counts, e);
-        let df = (d - 1) as f64;
+        let (x, df) = self.statistic(counts);
         let p = pearson_pvalue(df, x, n, d)?;
         let (min, max) = counts.iter().fold((u64::MAX, 0), |(a, b), &c| {
             (a.min(c.into()), b.max(c.into()))
