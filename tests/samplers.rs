@@ -136,7 +136,7 @@ const CHEAP_N: u64 = 1 << 17;
 #[test]
 fn every_warp_passes_both_checks_cheap() {
     let names = warps();
-    assert_eq!(names.len(), 10);
+    assert_eq!(names.len(), 11);
     for name in names {
         let r = run(name, CHEAP_N, warp_seed(name));
         assert_passes(&r);
@@ -237,6 +237,11 @@ fn every_control_fails_at_acceptance_sizes() {
         };
         let r = run(name, n, 5489);
         eprint!("{}", r.summary());
+        if r.weights.is_some() {
+            // A weight control: its directions are right, its weights are not.
+            assert_eq!(r.weights_verdict, Some(Verdict::Fail), "{}", r.summary());
+            continue;
+        }
         let worst = r
             .p_values()
             .iter()
@@ -338,7 +343,7 @@ mod prop {
         ..ProptestConfig::default()
     })]
         #[test]
-        fn inverses_round_trip(u1 in 0.0f64..1.0, u2 in 0.0f64..1.0, which in 0usize..10) {
+        fn inverses_round_trip(u1 in 0.0f64..1.0, u2 in 0.0f64..1.0, which in 0usize..11) {
             let name = warps()[which];
             round_trip(name, [u1, u2]);
             // The point is on the domain and has positive pdf.

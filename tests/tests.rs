@@ -35,3 +35,4 @@ mod streams;
 mod theory;
 mod trust;
 mod views;
+mod weights;

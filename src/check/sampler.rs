@@ -113,6 +113,7 @@ impl Check for SamplerCheck {
             chi2: !ks,
             bands: input.bands,
             resolution: None,
+            ..Default::default()
         };
         let run = run_sampler(self.sampler.as_ref(), input.generator, input.seed, &opts)?;
         if let Some(reason) = &run.not_run {

@@ -575,6 +575,18 @@ pub struct SamplerArgs {
     /// ((0,0),(1,0),(0,1)), interval ([0,1]).
     #[arg(long, requires = "pdf_expr", default_value = "hemisphere")]
     pub domain: String,
+    /// Every row of --file ends in the sample's weight (BSDF-style samples: w = f·cos θ/pdf);
+    /// a text header ending in `w` or `weight` says so too.
+    #[arg(long, requires = "file")]
+    pub weighted: bool,
+    /// The f the weights must be f·|cos θ|/pdf of (f/pdf off the sphere): a BSDF value for
+    /// the renderer's fixed outgoing direction, in the variables of --pdf-expr (a built-in
+    /// --pdf with a known f, such as ggx-reflection, needs none).
+    #[arg(long, requires = "file", value_name = "EXPR")]
+    pub f_expr: Option<String>,
+    /// Relative tolerance of a weight (plus 1e-6 absolute); any weight off by more fails.
+    #[arg(long, default_value_t = 1e-4, value_name = "RTOL")]
+    pub weight_tolerance: f64,
     /// The chi-square grid: N (N×N cells) or NAxNB; default about 2·n^0.4 cells in all.
     #[arg(long, value_name = "N|NAxNB")]
     pub resolution: Option<String>,

@@ -170,6 +170,21 @@ fn page(report: &SamplerReport, envelope: &Envelope, svgs: &[(&str, String)]) ->
             ),
         ));
     }
+    if let Some(w) = &r.weights {
+        rows.push(vec![
+            cell("weights w = f·cos θ/pdf"),
+            r.weights_verdict
+                .as_ref()
+                .map(verdict_cell)
+                .unwrap_or_else(|| cell("-")),
+            cell("-"),
+            cell("-"),
+            cell(&format!(
+                "{} of {} off, worst error ratio {:.3e}",
+                w.mismatches, w.checked, w.worst_error_ratio
+            )),
+        ]);
+    }
     page.heading("Tests").table(
         &[
             "test",
@@ -194,6 +209,18 @@ fn page(report: &SamplerReport, envelope: &Envelope, svgs: &[(&str, String)]) ->
     }
     page.rerun(&rerun(&envelope.command, None));
     page.render()
+}
+
+/// `--weight-tolerance` (relative) and the fixed absolute tolerance.
+fn weight_tolerance(args: &SamplerArgs) -> Result<(f64, f64)> {
+    let r = args.weight_tolerance;
+    if !(r > 0.0 && r < 1.0) {
+        return Err(Error::invalid(
+            "--weight-tolerance",
+            format!("must be in (0, 1), got {r}"),
+        ));
+    }
+    Ok((r, sampler::weight::ABSOLUTE_TOLERANCE))
 }
 
 /// Run the `sampler` command; returns the exit status.
@@ -228,8 +255,31 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
     let (run, sampler) = match (&args.file, claimed, &args.name) {
         (Some(f), Some(s), _) => {
             let res = resolution(s.as_ref())?;
+            let tolerance = weight_tolerance(args)?;
+            let domain = s.domain();
+            let domain_name = if args.pdf_expr.is_some() {
+                args.domain.clone()
+            } else {
+                domain.describe()
+            };
+            let f_expr = args
+                .f_expr
+                .as_deref()
+                .map(|e| sampler::expr::PointExpr::new(e, &domain, &domain_name, "--f-expr"))
+                .transpose()?;
+            let f_of = |p: &sampler::Point| f_expr.as_ref().map_or(f64::NAN, |e| e.value(p));
+            let weights = samples::Weights {
+                weighted: args.weighted,
+                f: f_expr.as_ref().map(|e| {
+                    (
+                        &f_of as &(dyn Fn(&sampler::Point) -> f64 + Sync),
+                        e.text().into(),
+                    )
+                }),
+                tolerance,
+            };
             (
-                samples::test_points_file_at(
+                samples::test_weighted_file(
                     f,
                     s.as_ref(),
                     args.columns.into(),
@@ -237,6 +287,7 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
                     ks,
                     chi2,
                     res,
+                    &weights,
                 )?,
                 s,
             )
@@ -258,6 +309,7 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
                 chi2,
                 bands,
                 resolution: resolution(s.as_ref())?,
+                weight_tolerance: weight_tolerance(args)?,
             };
             let seed = spec.is_seedable().then_some(seed);
             (run_sampler(s.as_ref(), g.as_mut(), seed, &opts)?, s)

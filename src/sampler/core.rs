@@ -59,6 +59,29 @@ pub trait Sampler: Send + Sync {
     /// The point for `u` (length [`Sampler::dimension`], values in [0, 1)).
     fn sample(&self, u: &[f64]) -> Point;
 
+    /// Whether the sampler returns a weight with each point, as a renderer's BSDF sampling
+    /// does (w = f·|cos θ|/pdf; checked by [`super::weight`] against [`Sampler::f_value`]).
+    fn weighted(&self) -> bool {
+        false
+    }
+
+    /// The point for `u` and the weight returned with it ([`Sampler::weighted`] samplers;
+    /// the default's weight is NaN and is never judged).
+    fn sample_weighted(&self, u: &[f64]) -> (Point, f64) {
+        (self.sample(u), f64::NAN)
+    }
+
+    /// The f (a BSDF's value for the sampler's fixed outgoing direction) whose
+    /// f·|cos θ|/pdf the weight at `p` must be, when the sampler knows it.
+    fn f_value(&self, _p: &Point) -> Option<f64> {
+        None
+    }
+
+    /// What [`Sampler::f_value`] is, for reports.
+    fn describe_f(&self) -> String {
+        String::new()
+    }
+
     /// The claimed pdf at `p` with respect to the domain's measure (0 outside its support).
     fn pdf(&self, p: &Point) -> f64;
 

@@ -131,31 +131,27 @@ impl TabulatedCdf {
     }
 }
 
-/// A pdf expression on a domain; see the [module docs](self).
-pub struct ExprPdf {
+/// An expression of a point's coordinates on a domain (the variables of the
+/// [module docs](self)), compiled once: the pdf of `--pdf-expr`, the f of `--f-expr`.
+pub struct PointExpr {
     text: String,
-    domain: Domain,
-    domain_name: String,
     expr: FlatEx<f64>,
     slots: Vec<Var>,
-    cdfs: Vec<TabulatedCdf>,
 }
 
-impl std::fmt::Debug for ExprPdf {
+impl std::fmt::Debug for PointExpr {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "ExprPdf({} on {})", self.text, self.domain_name)
+        write!(f, "PointExpr({})", self.text)
     }
 }
 
-impl ExprPdf {
-    /// Parse `text` as a pdf on the domain named `domain` ([`DOMAINS`]), check it is finite
-    /// and non-negative on a grid, and tabulate its marginal CDFs. Errors name `--pdf-expr`
-    /// or `--domain`.
-    pub fn new(text: &str, domain: &str) -> Result<ExprPdf> {
-        let d = domain_named(domain)?;
+impl PointExpr {
+    /// Parse `text` with the variables of `domain` (named `domain_name` in messages);
+    /// errors name `option`.
+    pub fn new(text: &str, domain: &Domain, domain_name: &str, option: &str) -> Result<Self> {
         let expr = exmex::parse::<f64>(text)
-            .map_err(|e| Error::invalid("--pdf-expr", format!("`{text}`: {e}")))?;
-        let allowed = variables(&d);
+            .map_err(|e| Error::invalid(option, format!("`{text}`: {e}")))?;
+        let allowed = variables(domain);
         let mut slots = Vec::new();
         for name in expr.var_names() {
             match allowed.iter().find(|(n, _)| n == name) {
@@ -163,9 +159,9 @@ impl ExprPdf {
                 None => {
                     let names: Vec<&str> = allowed.iter().map(|(n, _)| *n).collect();
                     return Err(Error::invalid(
-                        "--pdf-expr",
+                        option,
                         format!(
-                            "`{text}`: unknown variable `{name}` on the {domain} domain; \
+                            "`{text}`: unknown variable `{name}` on the {domain_name} domain; \
                              its variables are {}",
                             names.join(", ")
                         ),
@@ -173,21 +169,20 @@ impl ExprPdf {
                 }
             }
         }
-        let mut s = ExprPdf {
+        Ok(PointExpr {
             text: text.to_string(),
-            domain: d,
-            domain_name: domain.to_string(),
             expr,
             slots,
-            cdfs: Vec::new(),
-        };
-        s.check_values()?;
-        s.cdfs = s.tabulate();
-        Ok(s)
+        })
     }
 
-    /// The expression's value at `p` (not clamped to the support).
-    fn value(&self, p: &Point) -> f64 {
+    /// The expression as given.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// The expression's value at `p` (NaN where it cannot be evaluated).
+    pub fn value(&self, p: &Point) -> f64 {
         let mut vals = [0.0f64; 8];
         for (v, slot) in vals.iter_mut().zip(&self.slots) {
             *v = match slot {
@@ -203,6 +198,46 @@ impl ExprPdf {
         self.expr
             .eval(&vals[..self.slots.len()])
             .unwrap_or(f64::NAN)
+    }
+}
+
+/// A pdf expression on a domain; see the [module docs](self).
+pub struct ExprPdf {
+    text: String,
+    domain: Domain,
+    domain_name: String,
+    expr: PointExpr,
+    cdfs: Vec<TabulatedCdf>,
+}
+
+impl std::fmt::Debug for ExprPdf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ExprPdf({} on {})", self.text, self.domain_name)
+    }
+}
+
+impl ExprPdf {
+    /// Parse `text` as a pdf on the domain named `domain` ([`DOMAINS`]), check it is finite
+    /// and non-negative on a grid, and tabulate its marginal CDFs. Errors name `--pdf-expr`
+    /// or `--domain`.
+    pub fn new(text: &str, domain: &str) -> Result<ExprPdf> {
+        let d = domain_named(domain)?;
+        let expr = PointExpr::new(text, &d, domain, "--pdf-expr")?;
+        let mut s = ExprPdf {
+            text: text.to_string(),
+            domain: d,
+            domain_name: domain.to_string(),
+            expr,
+            cdfs: Vec::new(),
+        };
+        s.check_values()?;
+        s.cdfs = s.tabulate();
+        Ok(s)
+    }
+
+    /// The expression's value at `p` (not clamped to the support).
+    fn value(&self, p: &Point) -> f64 {
+        self.expr.value(p)
     }
 
     fn check_values(&self) -> Result<()> {

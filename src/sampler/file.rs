@@ -4,8 +4,9 @@
 //! NumPy `.npy` (recognised by its magic bytes; dtype `<f4` or `<f8`, C order, shape (n, k)
 //! or (n,), k numbers a row as below), or raw little-endian floats in a file named `*.f32`
 //! or `*.f64` (rows of 3 numbers on spheres and triangles, 2 on planar domains, 1 on the
-//! interval, unless `--columns` says otherwise). Same validation as text, errors naming the
-//! row; no parsing, so 10^7 rows read in the time of copying them.
+//! interval, unless `--columns` says otherwise), each followed by the weight with
+//! `--weighted` (a `.npy` of shape (n, k + 1), raw rows of k + 1 numbers). Same validation as
+//! text, errors naming the row; no parsing, so 10^7 rows read in the time of copying them.
 //!
 //! # Text format
 //! Text, one sample per line; fields separated by commas, semicolons, tabs or spaces; blank
@@ -17,7 +18,12 @@
 //!   triangle there);
 //! * `x` — one number: a point of the interval.
 //!
-//! An optional header line names them (`x,y,z`, `theta,phi` or `θ,φ`, `x,y`, `x`; any case).
+//! * a last column `w` (or `weight`) — the sample's weight, for BSDF-style samples
+//!   (w = f·|cos θ|/pdf; checked by [`super::weight`] when f is known): named by the header,
+//!   or every row has it with `--weighted` ([`read_weighted_samples`]).
+//!
+//! An optional header line names them (`x,y,z`, `theta,phi` or `θ,φ`, `x,y`, `x`, each
+//! optionally followed by `w`/`weight`; any case).
 //! Without a header, three fields mean `x,y,z`; two mean `theta,phi` for directional pdfs and
 //! `x,y` for planar ones; one means `x`. [`Columns`] overrides the guess.
 //!
@@ -49,16 +55,22 @@ pub enum Columns {
     X,
 }
 
-fn header_columns(fields: &[&str]) -> Option<Columns> {
+/// The columns a header names, and whether it ends in a weight column (`w` or `weight`).
+fn header_columns(fields: &[&str]) -> Option<(Columns, bool)> {
     let names: Vec<String> = fields.iter().map(|f| f.trim().to_lowercase()).collect();
-    let names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-    match names.as_slice() {
+    let mut names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let weighted = matches!(names.last(), Some(&"w" | &"weight"));
+    if weighted {
+        names.pop();
+    }
+    let cols = match names.as_slice() {
         ["x", "y", "z"] => Some(Columns::Xyz),
         ["theta", "phi"] | ["θ", "φ"] => Some(Columns::ThetaPhi),
         ["x", "y"] => Some(Columns::Xy),
         ["x"] => Some(Columns::X),
         _ => None,
-    }
+    };
+    cols.map(|c| (c, weighted))
 }
 
 fn split_fields(line: &str) -> Vec<&str> {
@@ -77,6 +89,17 @@ struct LineState {
     cols: Columns,
     width: Option<usize>,
     seen_data: bool,
+    weighted: bool,
+}
+
+/// Samples read from a file: the points, and their weights when the file has a weight
+/// column.
+#[derive(Debug, Clone, Default)]
+pub struct Samples {
+    /// The points.
+    pub points: Vec<Point>,
+    /// The weight of each point (BSDF-style samples), if the file has them.
+    pub weights: Option<Vec<f64>>,
 }
 
 /// Parse sample text (named `source` in messages) into points of `domain`.
@@ -91,13 +114,28 @@ pub fn parse_samples(
     domain: &Domain,
     columns: Columns,
 ) -> Result<Vec<Point>> {
+    parse_weighted_samples(text, source, domain, columns, false).map(|s| s.points)
+}
+
+/// [`parse_samples`] with weights: the last field of every line is the sample's weight when
+/// `weighted` is set or the header's last column is `w` or `weight` (any finite or
+/// non-finite number: a NaN weight is the sampler's defect, judged by the weight check, not
+/// an input error).
+pub fn parse_weighted_samples(
+    text: &str,
+    source: &str,
+    domain: &Domain,
+    columns: Columns,
+    weighted: bool,
+) -> Result<Samples> {
     use rayon::prelude::*;
     let mut st = LineState {
         cols: columns,
         width: None,
         seen_data: false,
+        weighted,
     };
-    let mut points = Vec::new();
+    let mut points = Samples::default();
     // The head, line by line until the first point (which fixes the columns and width).
     let mut head = 0;
     let mut line0 = 1;
@@ -105,7 +143,7 @@ pub fn parse_samples(
         parse_lines(line, line0, source, domain, &mut st, &mut points)?;
         head += line.len();
         line0 += 1;
-        if !points.is_empty() {
+        if !points.points.is_empty() {
             break;
         }
     }
@@ -133,20 +171,31 @@ pub fn parse_samples(
             first.push(l);
             l += n;
         }
-        let parsed: Vec<Result<Vec<Point>>> = chunks
+        let parsed: Vec<Result<Samples>> = chunks
             .par_iter()
             .zip(first.par_iter())
             .map(|(c, &l)| {
                 let mut s = st;
-                let mut v = Vec::with_capacity(c.len() / 40);
+                let mut v = Samples {
+                    points: Vec::with_capacity(c.len() / 40),
+                    weights: None,
+                };
                 parse_lines(c, l, source, domain, &mut s, &mut v).map(|_| v)
             })
             .collect();
         for r in parsed {
-            points.extend(r?);
+            let r = r?;
+            points.points.extend(r.points);
+            if let Some(w) = r.weights {
+                points.weights.get_or_insert_with(Vec::new).extend(w);
+            }
         }
     }
-    enough(points, source)
+    if st.weighted && points.weights.is_none() {
+        points.weights = Some(Vec::new());
+    }
+    points.points = enough(points.points, source)?;
+    Ok(points)
 }
 
 /// Parse `text`'s lines (the first is line `line0` of `source`) into `points`, with the
@@ -157,7 +206,7 @@ fn parse_lines(
     source: &str,
     domain: &Domain,
     st: &mut LineState,
-    points: &mut Vec<Point>,
+    out: &mut Samples,
 ) -> Result<()> {
     let err = |line: usize, col: Option<usize>, problem: String| {
         let at = match col {
@@ -175,8 +224,18 @@ fn parse_lines(
         let fields = split_fields(line);
         if !st.seen_data
             && fields.iter().any(|f| f.parse::<f64>().is_err())
-            && let Some(h) = header_columns(&fields)
+            && let Some((h, hw)) = header_columns(&fields)
         {
+            if st.weighted && !hw {
+                return Err(err(
+                    lineno,
+                    None,
+                    "weights were asked for (--weighted) but the header names no weight \
+                     column (its last column would be `w` or `weight`)"
+                        .into(),
+                ));
+            }
+            st.weighted |= hw;
             if st.cols != Columns::Auto && st.cols != h {
                 return Err(err(
                     lineno,
@@ -193,17 +252,30 @@ fn parse_lines(
         }
         st.seen_data = true;
         let mut vals = [0.0f64; 3];
-        if fields.len() > 3 || fields.is_empty() {
+        let wcol = usize::from(st.weighted);
+        if fields.len() > 3 + wcol || fields.len() <= wcol {
             return Err(err(
                 lineno,
                 None,
                 format!(
                     "{} fields; a sample is x,y,z (3 fields), theta,phi or x,y (2 fields), \
-                     or x (1 field)",
-                    fields.len()
+                     or x (1 field){}",
+                    fields.len(),
+                    if st.weighted { ", then its weight" } else { "" }
                 ),
             ));
         }
+        let weight = if st.weighted {
+            let c = fields.len();
+            let f = fields[c - 1];
+            Some(
+                f.parse::<f64>()
+                    .map_err(|_| err(lineno, Some(c), format!("weight `{f}` is not a number")))?,
+            )
+        } else {
+            None
+        };
+        let fields = &fields[..fields.len() - wcol];
         for (c, f) in fields.iter().enumerate() {
             let v: f64 = f
                 .parse()
@@ -309,28 +381,44 @@ fn parse_lines(
             let len = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
             p = [p[0] / len, p[1] / len, p[2] / len];
         }
-        points.push(p);
+        out.points.push(p);
+        if let Some(w) = weight {
+            out.weights.get_or_insert_with(Vec::new).push(w);
+        }
     }
     Ok(())
 }
 
 /// Read and parse a sample file: NumPy `.npy` (by its magic bytes), raw little-endian
-/// `f32`/`f64` (by the extension `.f32`/`.f64`), else text.
+/// `f32`/`f64` (by the extension `.f32`/`.f64`), else text. Weights, if the file has them,
+/// are dropped (see [`read_weighted_samples`]).
 pub fn read_samples(
     path: &std::path::Path,
     domain: &Domain,
     columns: Columns,
 ) -> Result<Vec<Point>> {
+    read_weighted_samples(path, domain, columns, false).map(|s| s.points)
+}
+
+/// [`read_samples`] with weights: with `weighted`, every row ends in the sample's weight
+/// (text, `.npy` of shape (n, k + 1), raw rows of k + 1 numbers); a text header whose last
+/// column is `w` or `weight` says so too.
+pub fn read_weighted_samples(
+    path: &std::path::Path,
+    domain: &Domain,
+    columns: Columns,
+    weighted: bool,
+) -> Result<Samples> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| Error::io(name.clone(), e))?;
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     if bytes.starts_with(NPY_MAGIC) {
         let (width, f32s, data) = npy_header(&bytes, &name)?;
-        return binary_samples(data, f32s, Some(width), &name, domain, columns);
+        return binary_samples(data, f32s, Some(width), &name, domain, columns, weighted);
     }
     match ext {
-        "f32" => binary_samples(&bytes, true, None, &name, domain, columns),
-        "f64" => binary_samples(&bytes, false, None, &name, domain, columns),
+        "f32" => binary_samples(&bytes, true, None, &name, domain, columns, weighted),
+        "f64" => binary_samples(&bytes, false, None, &name, domain, columns, weighted),
         _ => {
             let text = String::from_utf8(bytes).map_err(|e| {
                 Error::stream(
@@ -342,7 +430,7 @@ pub fn read_samples(
                     ),
                 )
             })?;
-            parse_samples(&text, &name, domain, columns)
+            parse_weighted_samples(&text, &name, domain, columns, weighted)
         }
     }
 }
@@ -434,9 +522,12 @@ fn binary_samples(
     source: &str,
     domain: &Domain,
     columns: Columns,
-) -> Result<Vec<Point>> {
+    weighted: bool,
+) -> Result<Samples> {
     let size = if f32s { 4 } else { 8 };
-    let cols = match (columns, width) {
+    let wcol = usize::from(weighted);
+    let width_of_point = width.map(|w| w.saturating_sub(wcol));
+    let cols = match (columns, width_of_point) {
         (Columns::Auto, Some(3)) => Columns::Xyz,
         (Columns::Auto, Some(2)) if matches!(domain, Domain::Sphere { .. }) => Columns::ThetaPhi,
         (Columns::Auto, Some(2)) => Columns::Xy,
@@ -451,20 +542,23 @@ fn binary_samples(
         Columns::X => 1,
         _ => 2,
     };
+    let per_row = need + wcol;
+    let weight_note = if weighted { " and a weight" } else { "" };
     if let Some(w) = width
-        && w != need
+        && w != per_row
     {
         return Err(Error::stream(
             source,
-            format!("{w} numbers a row, but {cols:?} columns need {need}"),
+            format!("{w} numbers a row, but {cols:?} columns{weight_note} need {per_row}"),
         ));
     }
-    let row = need * size;
+    let row = per_row * size;
     if !data.len().is_multiple_of(row) {
         return Err(Error::stream(
             source,
             format!(
-                "{} bytes is not a whole number of {need}-number rows of {size}-byte floats",
+                "{} bytes is not a whole number of {per_row}-number rows of {size}-byte \
+                 floats",
                 data.len()
             ),
         ));
@@ -477,8 +571,13 @@ fn binary_samples(
         }
     };
     let mut points = Vec::with_capacity(data.len() / row);
+    let mut weights = Vec::with_capacity(if weighted { data.len() / row } else { 0 });
     for (r, chunk) in data.chunks_exact(row).enumerate() {
         let mut v = [0.0f64; 3];
+        let (chunk, wb) = chunk.split_at(need * size);
+        if weighted {
+            weights.push(read(wb));
+        }
         for (k, b) in chunk.chunks_exact(size).enumerate() {
             v[k] = read(b);
             if !v[k].is_finite() {
@@ -522,7 +621,10 @@ fn binary_samples(
         }
         points.push(p);
     }
-    enough(points, source)
+    Ok(Samples {
+        points: enough(points, source)?,
+        weights: weighted.then_some(weights),
+    })
 }
 
 /// The samples read, or an error naming `source` when there are too few for the tests.

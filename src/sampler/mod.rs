@@ -20,6 +20,7 @@
 //! hemisphere that claims the cosine pdf). [`WarpTest`](crate::warp_test::WarpTest) runs both checks on a user's own warp
 //! from `cargo test`; [`file`](mod@file) reads samples written by another program.
 
+pub mod bsdf;
 pub mod chi2;
 pub mod controls;
 pub mod core;
@@ -33,6 +34,7 @@ pub mod registry;
 pub mod run;
 pub mod samples;
 pub mod warps;
+pub mod weight;
 
 pub use self::core::{Kind, MarginalInfo, Sampler};
 pub use domain::{Domain, MANIFOLD_TOLERANCE, Point, SUPPORT_TOLERANCE, azimuth_fraction};

@@ -3,6 +3,7 @@
 //! is its implementation (in [`warps`](super::warps) or [`controls`]) and a
 //! row here; listings, name suggestions and the parser read the rows.
 
+use super::bsdf::GgxReflection;
 use super::controls;
 use super::core::{Kind, Sampler};
 use super::domain::Point;
@@ -112,6 +113,19 @@ pub const SAMPLERS: &[SamplerInfo] = &[
         },
     },
     SamplerInfo {
+        name: "ggx-reflection",
+        kind: Kind::Warp,
+        description: "BSDF-style: GGX reflection at normal incidence (ωo = +z), ωi = 2(ωo·m)m − \
+                      ωo for m of the `ggx` warp, pdf D(m)/4 on the sphere, weight \
+                      f·cos θ_i/pdf = G1(ωi) checked against the BRDF D·G1·G1/(4 cos θo cos θi)",
+        params: "alpha=0.3 (α > 0)",
+        build: |s| {
+            let a = s.f64_or("alpha", 0.3)?;
+            s.finish(&["alpha"])?;
+            Ok(Box::new(GgxReflection::new(a)?))
+        },
+    },
+    SamplerInfo {
         name: "uniform-triangle",
         kind: Kind::Warp,
         description: "uniform on a triangle ABC (default A = (0,0,0), B = (1,0,0), \
@@ -147,6 +161,19 @@ pub const SAMPLERS: &[SamplerInfo] = &[
         description: "CONTROL: uniform hemisphere samples claiming the cosine pdf and marginals",
         params: "",
         build: |s| s.plain(controls::UniformAsCosine),
+    },
+    SamplerInfo {
+        name: "control-ggx-reflection-microfacet-pdf",
+        kind: Kind::Control,
+        description: "CONTROL: `ggx-reflection`'s directions (their law is right), weights \
+                      divided by the microfacet normal's pdf D(m) cos θ_m instead of the \
+                      direction's (the forgotten Jacobian 1/(4 ωo·m)): the weight check fails",
+        params: "alpha=0.3 (α > 0)",
+        build: |s| {
+            let a = s.f64_or("alpha", 0.3)?;
+            s.finish(&["alpha"])?;
+            Ok(Box::new(GgxReflection::microfacet_pdf_bug(a)?))
+        },
     },
 ];
 

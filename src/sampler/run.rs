@@ -5,6 +5,7 @@
 
 use super::chi2::{self, Chi2Result, Grid, Histogram};
 use super::ks::{self, KsResult};
+use super::weight::{self, WeightResult, WeightTally};
 use super::{Kind, MarginalInfo, Point, Sampler};
 use crate::generator::Generator;
 use crate::generator::draw::{Drawn, stream_uniforms};
@@ -27,6 +28,9 @@ pub struct SamplerOptions {
     pub bands: Bands,
     /// The chi-square grid (n_a, n_b); `None`: from n ([`chi2::cell_counts_for`]).
     pub resolution: Option<(usize, usize)>,
+    /// The weight check's relative and absolute tolerances ([`Sampler::weighted`]
+    /// samplers).
+    pub weight_tolerance: (f64, f64),
 }
 
 impl Default for SamplerOptions {
@@ -37,6 +41,7 @@ impl Default for SamplerOptions {
             chi2: true,
             bands: Bands::default(),
             resolution: None,
+            weight_tolerance: (weight::RELATIVE_TOLERANCE, weight::ABSOLUTE_TOLERANCE),
         }
     }
 }
@@ -52,17 +57,26 @@ struct Part {
     counts: Vec<u32>,
     outside: u64,
     first_outside: Option<Point>,
+    weights: Option<WeightTally>,
 }
 
 impl Part {
-    fn new(m: usize, n: usize, cells: usize) -> Part {
+    fn new(m: usize, n: usize, cells: usize, weights: Option<WeightTally>) -> Part {
         Part {
             cols: (0..m).map(|_| Vec::with_capacity(n)).collect(),
             counts: vec![0; cells],
             outside: 0,
             first_outside: None,
+            weights,
         }
     }
+}
+
+/// Scratch of one task of the parallel pass: its points and their weights.
+#[derive(Default)]
+struct Scratch {
+    points: Vec<Point>,
+    weights: Vec<f64>,
 }
 
 /// Accumulates points for both tests.
@@ -71,6 +85,10 @@ pub struct Collector {
     cols: Vec<Vec<f64>>,
     hist: Option<Histogram>,
     ks: bool,
+    /// The weight check of a [`Sampler::weighted`] sampler whose f is known (an empty
+    /// tally with the tolerances), and the points seen so far (the next point's index).
+    weights: Option<WeightTally>,
+    seen: u64,
 }
 
 impl Collector {
@@ -104,42 +122,80 @@ impl Collector {
         } else {
             None
         };
+        let weights = (sampler.weighted() && sampler.f_value(&[0.0, 0.0, 1.0]).is_some())
+            .then(|| WeightTally::new(weight::RELATIVE_TOLERANCE, weight::ABSOLUTE_TOLERANCE));
         Ok(Collector {
             marginals,
             cols,
             hist,
             ks,
+            weights,
+            seen: 0,
         })
+    }
+
+    /// Set the weight check's tolerances (relative, absolute); no effect on an unweighted
+    /// sampler.
+    pub fn set_weight_tolerance(&mut self, rtol: f64, atol: f64) {
+        if let Some(w) = &mut self.weights {
+            *w = WeightTally::new(rtol, atol);
+        }
+    }
+
+    /// The weight check's result ([`Sampler::weighted`] samplers whose f is known), with f
+    /// described as the sampler describes it.
+    pub fn weights(&self, sampler: &dyn Sampler) -> Option<WeightResult> {
+        self.weights
+            .as_ref()
+            .map(|w| w.finish(&sampler.describe_f()))
     }
 
     /// Add a batch of points (PIT values and cells in parallel, [`PART_POINTS`] a task).
     pub fn push(&mut self, sampler: &dyn Sampler, pts: &[Point]) {
-        self.absorb(sampler, pts.len(), |range, _buf| Cow::Borrowed(&pts[range]));
+        self.absorb(sampler, pts.len(), |range, _buf| {
+            (Cow::Borrowed(&pts[range]), None)
+        });
     }
 
     /// Warp a batch of uniforms (consecutive groups of [`Sampler::dimension`]; a trailing
     /// partial group is ignored) and add the points: warping, PIT values and cells in one
     /// parallel pass over the batch, each task warping [`PART_POINTS`] points into a buffer
-    /// of its own (no allocation per point).
+    /// of its own (no allocation per point). A weighted sampler's weights are drawn with the
+    /// points and judged in the same pass.
     pub fn push_uniforms(&mut self, sampler: &dyn Sampler, u: &[f64]) {
         let d = sampler.dimension().max(1);
         let count = u.len() / d;
+        let weighted = self.weights.is_some();
         self.absorb(sampler, count, |range, buf| {
             let src = &u[range.start * d..range.end * d];
-            buf.clear();
-            buf.resize(range.len(), [0.0; 3]);
-            sampler.sample_batch(src, buf);
-            Cow::Owned(std::mem::take(buf))
+            buf.points.clear();
+            buf.points.resize(range.len(), [0.0; 3]);
+            if weighted {
+                buf.weights.clear();
+                for (o, chunk) in buf.points.iter_mut().zip(src.chunks_exact(d)) {
+                    let (p, w) = sampler.sample_weighted(chunk);
+                    *o = p;
+                    buf.weights.push(w);
+                }
+                (
+                    Cow::Owned(std::mem::take(&mut buf.points)),
+                    Some(std::mem::take(&mut buf.weights)),
+                )
+            } else {
+                sampler.sample_batch(src, &mut buf.points);
+                (Cow::Owned(std::mem::take(&mut buf.points)), None)
+            }
         });
     }
 
     /// The parallel pass: `count` points, produced task by task by `points` (a range of
-    /// point indices and a scratch buffer), each task writing its PIT values and counts into
-    /// a part of its own; the parts are appended in order (so the columns are in point
-    /// order, as sequential collection would leave them).
+    /// point indices and a scratch buffer; with their weights for a weighted sampler), each
+    /// task writing its PIT values, counts and weight tally into a part of its own; the
+    /// parts are appended in order (so the columns are in point order, as sequential
+    /// collection would leave them).
     fn absorb<'p, F>(&mut self, sampler: &dyn Sampler, count: usize, points: F)
     where
-        F: Fn(std::ops::Range<usize>, &mut Vec<Point>) -> Cow<'p, [Point]> + Sync,
+        F: Fn(std::ops::Range<usize>, &mut Scratch) -> (Cow<'p, [Point]>, Option<Vec<f64>>) + Sync,
     {
         use rayon::prelude::*;
         let m = if self.ks { self.cols.len() } else { 0 };
@@ -150,12 +206,27 @@ impl Collector {
             grid.map(|g| g.domain),
             Some(super::Domain::Sphere { .. } | super::Domain::Disk)
         );
+        let tally = self.weights;
+        let seen = self.seen;
+        let domain = sampler.domain();
         let parts: Vec<Part> = (0..tasks)
             .into_par_iter()
-            .map_init(Vec::new, |buf, t| {
+            .map_init(Scratch::default, |buf, t| {
                 let range = t * PART_POINTS..((t + 1) * PART_POINTS).min(count);
-                let pts = points(range, buf);
-                let mut part = Part::new(m, pts.len(), if grid.is_some() { cells } else { 0 });
+                let first = seen + range.start as u64;
+                let (pts, ws) = points(range, buf);
+                let mut part = Part::new(
+                    m,
+                    pts.len(),
+                    if grid.is_some() { cells } else { 0 },
+                    tally.map(|t| WeightTally::new(t.rtol(), t.atol())),
+                );
+                if let (Some(t), Some(ws)) = (&mut part.weights, &ws) {
+                    for (i, (p, &w)) in pts.iter().zip(ws).enumerate() {
+                        let f = sampler.f_value(p).unwrap_or(f64::NAN);
+                        t.add(&domain, first + i as u64, p, w, f, sampler.pdf(p));
+                    }
+                }
                 let mut v = [0.0f64; 8];
                 for p in pts.iter() {
                     // The chart first: on spheres and the disk its b is the azimuth, which
@@ -183,11 +254,15 @@ impl Collector {
                     }
                 }
                 if let Cow::Owned(v) = pts {
-                    *buf = v;
+                    buf.points = v;
+                }
+                if let Some(w) = ws {
+                    buf.weights = w;
                 }
                 part
             })
             .collect();
+        self.seen += count as u64;
         for part in parts {
             for (c, pc) in self.cols.iter_mut().zip(&part.cols) {
                 c.extend_from_slice(pc);
@@ -200,6 +275,9 @@ impl Collector {
                 if h.first_outside.is_none() {
                     h.first_outside = part.first_outside;
                 }
+            }
+            if let (Some(w), Some(pw)) = (&mut self.weights, &part.weights) {
+                w.merge(pw);
             }
         }
     }
@@ -336,6 +414,16 @@ pub struct SamplerRun {
     pub chi2: Option<Chi2Result>,
     /// Its verdict.
     pub chi2_verdict: Option<Verdict>,
+    /// The weight check of BSDF-style samples (w = f·|cos θ|/pdf), when the samples carry
+    /// weights and f is known ([`super::weight`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<WeightResult>,
+    /// Its verdict: FAIL on any weight out of tolerance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights_verdict: Option<Verdict>,
+    /// Notes for the reader (weights read but not checked, …).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
     /// Seconds spent sampling and testing.
     pub seconds: f64,
     /// Why the run did not complete, if it did not (a finite stream ran out).
@@ -359,6 +447,9 @@ impl SamplerRun {
             ks_verdict: None,
             chi2: None,
             chi2_verdict: None,
+            weights: None,
+            weights_verdict: None,
+            notes: Vec::new(),
             seconds: 0.0,
             not_run: None,
         }
@@ -379,6 +470,18 @@ impl SamplerRun {
         self.chi2 = chi2;
     }
 
+    /// Fill in the weight check and its verdict.
+    pub fn set_weights(&mut self, w: Option<WeightResult>) {
+        self.weights_verdict = w.as_ref().map(|w| {
+            if w.passed() {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            }
+        });
+        self.weights = w;
+    }
+
     /// The p-values, by test name (`ks`, `chi2`).
     pub fn p_values(&self) -> Vec<(&'static str, PValue)> {
         let mut v = Vec::new();
@@ -397,7 +500,7 @@ impl SamplerRun {
         if let Some(r) = &self.not_run {
             return Verdict::NotRun { reason: r.clone() };
         }
-        let vs: Vec<&Verdict> = [&self.ks_verdict, &self.chi2_verdict]
+        let vs: Vec<&Verdict> = [&self.ks_verdict, &self.chi2_verdict, &self.weights_verdict]
             .into_iter()
             .flatten()
             .collect();
@@ -465,6 +568,20 @@ impl SamplerRun {
                 let _ = writeln!(s, "    note: {note}");
             }
         }
+        if let Some(w) = &self.weights {
+            let _ = writeln!(
+                s,
+                "  {} → {}",
+                w.line(),
+                self.weights_verdict
+                    .as_ref()
+                    .map(|v| v.label())
+                    .unwrap_or("")
+            );
+        }
+        for n in &self.notes {
+            let _ = writeln!(s, "  note: {n}");
+        }
         if let Some(r) = &self.not_run {
             let _ = writeln!(s, "  NOT RUN: {r}");
         }
@@ -509,6 +626,7 @@ pub fn run_sampler(
     }
     let mut run = SamplerRun::new(sampler, g.name(), seed);
     let mut col = Collector::with_resolution(sampler, opts.n, opts.ks, opts.chi2, opts.resolution)?;
+    col.set_weight_tolerance(opts.weight_tolerance.0, opts.weight_tolerance.1);
     let (drawn, words) = collect_points(sampler, g, opts.n, &mut col)?;
     run.words = words;
     run.n = col.len();
@@ -519,8 +637,10 @@ pub fn run_sampler(
         run.seconds = start.elapsed().as_secs_f64();
         return Ok(run);
     }
+    let weights = col.weights(sampler);
     let (ks, chi2) = col.finish(sampler)?;
     run.set_results(ks, chi2, &opts.bands);
+    run.set_weights(weights);
     run.seconds = start.elapsed().as_secs_f64();
     Ok(run)
 }
