@@ -16,6 +16,7 @@ mod fuzz;
 mod gating;
 mod generators;
 mod hashes;
+mod heatmap;
 mod html;
 mod interstream;
 mod junit;

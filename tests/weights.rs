@@ -7,8 +7,8 @@
 
 use rngharness::generator::Seed;
 use rngharness::outcome::Verdict;
-use rngharness::sampler::run::{SamplerOptions, run_sampler};
 use rngharness::sampler;
+use rngharness::sampler::run::{SamplerOptions, run_sampler};
 use rngharness::spec::GeneratorSpec;
 
 fn run(name: &str, n: u64, seed: u64) -> rngharness::sampler::SamplerRun {

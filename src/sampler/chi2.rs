@@ -496,6 +496,29 @@ pub struct Chi2Result {
     pub expected: Vec<f64>,
 }
 
+impl Chi2Result {
+    /// The standardized residual (O − E)/√E of every grid cell (row-major, before pooling;
+    /// `None` where E = 0): what the heat map shows. Under the null each is approximately
+    /// N(0, 1) when E is large, so the largest |r| of k cells exceeds 4.5 with probability
+    /// ≈ k·6.8e-6 (1.4e-3 on 200 cells).
+    pub fn residuals(&self) -> Vec<Option<f64>> {
+        self.observed
+            .iter()
+            .zip(&self.expected)
+            .map(|(&o, &e)| (e > 0.0).then(|| (o as f64 - e) / e.sqrt()))
+            .collect()
+    }
+
+    /// The cell (index, row-major) of the largest |(O − E)/√E| and that residual.
+    pub fn worst_residual(&self) -> Option<(usize, f64)> {
+        self.residuals()
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, r)| r.map(|r| (i, r)))
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    }
+}
+
 /// Tolerance on the pdf's total integral, beyond its estimated integration error, before the
 /// test fails for normalization: a pdf off by more than 1e-10 (plus 4 × the quadrature's own
 /// error estimate, below 1e-11 for the smooth built-in pdfs) is not the density it claims

@@ -5,8 +5,10 @@
 //!   with D_n marked where it is attained; the scaled difference √n·(F_n − F) with the band
 //!   ±√n·D_n; and Kolmogorov's H(x) with √n·D_n placed on it.
 //! * [`chi2_svg`]: heat maps on the chart of the domain — observed counts, expected counts
-//!   and the standardized residual (O − E)/√E; cells are drawn by rank along the chart's
-//!   first axis (its edges are at equal pdf mass).
+//!   and the standardized residual (O − E)/√E ([`Chi2Result::residuals`]), with the cell
+//!   of the largest |residual| outlined and named in the caption (where a failing test's
+//!   defect is); cells are drawn by rank along the chart's first axis (its edges are at
+//!   equal pdf mass).
 
 use super::chi2::Chi2Result;
 use super::core::Sampler;
@@ -282,10 +284,20 @@ pub fn chi2_svg(c: &Chi2Result, title: &str, axes: (&str, &str)) -> crate::Resul
             .chain(c.expected.iter().copied())
             .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
         let span = (hi - lo).max(1.0);
+        let worst = c.worst_residual();
+        let worst_text = match worst {
+            Some((idx, r)) => format!(
+                "; max |r| {:.1} at ({}, {}), outlined",
+                r.abs(),
+                idx / nb.max(1),
+                idx % nb.max(1)
+            ),
+            None => String::new(),
+        };
         let names = [
             "observed".to_string(),
             "expected (pdf integrated)".to_string(),
-            format!("(O − E)/√E, colour saturates at ±{RESIDUAL_SCALE}"),
+            format!("(O − E)/√E (±{RESIDUAL_SCALE} saturates){worst_text}"),
         ];
         for (k, panel) in panels.iter().enumerate() {
             let mut chart = ChartBuilder::on(panel)
@@ -325,6 +337,14 @@ pub fn chi2_svg(c: &Chi2Result, title: &str, axes: (&str, &str)) -> crate::Resul
                 }
             }
             chart.draw_series(rects).map_err(err)?;
+            if let (2, Some((idx, _))) = (k, worst) {
+                let (i, j) = (idx / nb.max(1), idx % nb.max(1));
+                let (a0, a1) = (i as f64 / na as f64, (i + 1) as f64 / na as f64);
+                let (b0, b1) = (j as f64 / nb as f64, (j + 1) as f64 / nb as f64);
+                chart
+                    .draw_series([Rectangle::new([(a0, b0), (a1, b1)], BLACK.stroke_width(2))])
+                    .map_err(err)?;
+            }
         }
         root.present().map_err(err)?;
     }
