@@ -33,6 +33,7 @@ mod scenes;
 mod schema;
 mod spectral;
 mod streams;
+mod tables;
 mod theory;
 mod trust;
 mod views;

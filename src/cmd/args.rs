@@ -569,11 +569,17 @@ pub struct SamplerArgs {
     /// measure), e.g. 'cos(theta)/pi'; variables theta, phi, x, y, z on spheres, x, y, r, phi
     /// on the disk, x, y on the square and triangle, x on the interval; pi. Its integral over
     /// the domain must be 1 to within 1e-10 (plus its stated quadrature error), else FAIL.
-    #[arg(long, requires = "file", value_name = "EXPR")]
+    #[arg(long, requires = "file", value_name = "EXPR", group = "user_law")]
     pub pdf_expr: Option<String>,
-    /// The domain of --pdf-expr: hemisphere, sphere, disk (unit), square ([0,1]²), triangle
-    /// ((0,0),(1,0),(0,1)), interval ([0,1]).
-    #[arg(long, requires = "pdf_expr", default_value = "hemisphere")]
+    /// The file's samples are tested against this tabulated pdf instead: rows of values,
+    /// constant on the cells of the domain's chart (rows: z = cos θ bands on spheres, r² on
+    /// the disk, x on the square and the interval; columns: φ/2π, or y); its integral
+    /// must be 1 to within 1e-10, else FAIL.
+    #[arg(long, requires = "file", value_name = "FILE", group = "user_law", conflicts_with_all = ["pdf", "pdf_expr"])]
+    pub pdf_table: Option<PathBuf>,
+    /// The domain of --pdf-expr or --pdf-table: hemisphere, sphere, disk (unit), square
+    /// ([0,1]²), triangle ((0,0),(1,0),(0,1)), interval ([0,1]).
+    #[arg(long, requires = "user_law", default_value = "hemisphere")]
     pub domain: String,
     /// Every row of --file ends in the sample's weight (BSDF-style samples: w = f·cos θ/pdf);
     /// a text header ending in `w` or `weight` says so too.

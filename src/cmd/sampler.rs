@@ -241,11 +241,15 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
     })?;
     let (ks, chi2) = (!args.chi2_only, !args.ks_only);
     let seed = args.seed.unwrap_or(rngharness::profile::DEFAULT_SEED);
-    let claimed: Option<Box<dyn sampler::Sampler>> = match (&args.pdf, &args.pdf_expr) {
-        (Some(pdf), _) => Some(sampler::build(pdf)?),
-        (None, Some(e)) => Some(Box::new(sampler::expr::ExprPdf::new(e, &args.domain)?)),
-        (None, None) => None,
-    };
+    let claimed: Option<Box<dyn sampler::Sampler>> =
+        match (&args.pdf, &args.pdf_expr, &args.pdf_table) {
+            (Some(pdf), _, _) => Some(sampler::build(pdf)?),
+            (None, Some(e), _) => Some(Box::new(sampler::expr::ExprPdf::new(e, &args.domain)?)),
+            (None, None, Some(t)) => {
+                Some(Box::new(sampler::table::TablePdf::read(t, &args.domain)?))
+            }
+            (None, None, None) => None,
+        };
     let resolution = |s: &dyn sampler::Sampler| -> Result<Option<(usize, usize)>> {
         args.resolution
             .as_deref()
@@ -257,7 +261,7 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
             let res = resolution(s.as_ref())?;
             let tolerance = weight_tolerance(args)?;
             let domain = s.domain();
-            let domain_name = if args.pdf_expr.is_some() {
+            let domain_name = if args.pdf_expr.is_some() || args.pdf_table.is_some() {
                 args.domain.clone()
             } else {
                 domain.describe()
@@ -317,7 +321,8 @@ pub fn command(args: &SamplerArgs) -> Result<u8> {
         (Some(_), None, _) => {
             return Err(Error::invalid(
                 "--file",
-                "give the claimed law: --pdf NAME (a built-in) or --pdf-expr EXPR --domain D",
+                "give the claimed law: --pdf NAME (a built-in), --pdf-expr EXPR or --pdf-table FILE \
+                 (with --domain D)",
             ));
         }
         _ => {

@@ -294,13 +294,26 @@ impl Grid {
     /// A grid of `na` × `nb` cells whose a edges split the pdf's a-marginal into equal
     /// probabilities. Errors when the pdf integrates to 0 or is not finite.
     pub fn new(pdf: &dyn Fn(&Point) -> f64, domain: Domain, na: usize, nb: usize) -> Result<Grid> {
+        let rect =
+            |a: (f64, f64), b: (f64, f64)| rect_probability(pdf, &domain, a, b, EDGE_TOLERANCE).0;
+        Self::from_probability(&rect, domain, na, nb)
+    }
+
+    /// [`Grid::new`] for a law whose chart rectangles' probabilities are known exactly
+    /// (`prob(a, b)` = J·∫∫ pdf over [a0, a1] × [b0, b1]; a tabulated pdf).
+    pub fn from_probability(
+        prob: &dyn Fn((f64, f64), (f64, f64)) -> f64,
+        domain: Domain,
+        na: usize,
+        nb: usize,
+    ) -> Result<Grid> {
         let mut cum = Vec::with_capacity(EDGE_STRIPS + 1);
         cum.push(0.0);
         let mut acc = 0.0;
         for k in 0..EDGE_STRIPS {
             let a0 = k as f64 / EDGE_STRIPS as f64;
             let a1 = (k + 1) as f64 / EDGE_STRIPS as f64;
-            acc += rect_probability(pdf, &domain, (a0, a1), (0.0, 1.0), EDGE_TOLERANCE).0;
+            acc += prob((a0, a1), (0.0, 1.0));
             cum.push(acc);
         }
         if !(acc.is_finite() && acc > 0.0) {
@@ -323,8 +336,7 @@ impl Grid {
             let (mut lo, mut hi) = (a_lo, k as f64 / EDGE_STRIPS as f64);
             for _ in 0..EDGE_BISECTIONS {
                 let mid = 0.5 * (lo + hi);
-                let m = cum[k - 1]
-                    + rect_probability(pdf, &domain, (a_lo, mid), (0.0, 1.0), EDGE_TOLERANCE).0;
+                let m = cum[k - 1] + prob((a_lo, mid), (0.0, 1.0));
                 if m < target {
                     lo = mid;
                 } else {
@@ -383,6 +395,25 @@ impl Grid {
             }
         }
         (probs, zero, error)
+    }
+
+    /// The probability of every cell (row-major) from exact rectangle probabilities, and
+    /// which cells have probability 0.
+    pub fn probabilities_exact(
+        &self,
+        prob: &dyn Fn((f64, f64), (f64, f64)) -> f64,
+    ) -> (Vec<f64>, Vec<bool>) {
+        let mut probs = Vec::with_capacity(self.na() * self.nb);
+        for i in 0..self.na() {
+            for k in 0..self.nb {
+                probs.push(prob(
+                    (self.a_edges[i], self.a_edges[i + 1]),
+                    (k as f64 / self.nb as f64, (k + 1) as f64 / self.nb as f64),
+                ));
+            }
+        }
+        let zero = probs.iter().map(|&p| p <= 0.0).collect();
+        (probs, zero)
     }
 
     /// The cell index of a point, or `None` outside the domain.

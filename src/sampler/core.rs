@@ -85,6 +85,19 @@ pub trait Sampler: Send + Sync {
     /// The claimed pdf at `p` with respect to the domain's measure (0 outside its support).
     fn pdf(&self, p: &Point) -> f64;
 
+    /// J·∫∫ pdf over the chart rectangle [a0, a1] × [b0, b1], when the law knows it exactly
+    /// (a tabulated pdf, whose discontinuities adaptive quadrature would resolve poorly);
+    /// `None`: the chi-square integrates the pdf numerically.
+    fn chart_probability(&self, _a: (f64, f64), _b: (f64, f64)) -> Option<f64> {
+        None
+    }
+
+    /// The pdf's integral over the domain and a bound on its error, when known without
+    /// quadrature (with [`Sampler::chart_probability`]).
+    fn exact_normalization(&self) -> Option<(f64, f64)> {
+        None
+    }
+
     /// The marginals whose exact CDFs are known, in the order [`Sampler::pit`] writes them.
     fn marginals(&self) -> Vec<MarginalInfo>;
 

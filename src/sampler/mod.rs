@@ -33,6 +33,7 @@ pub mod plots;
 pub mod registry;
 pub mod run;
 pub mod samples;
+pub mod table;
 pub mod warps;
 pub mod weight;
 

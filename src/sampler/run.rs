@@ -118,7 +118,13 @@ impl Collector {
             let (na, nb) =
                 resolution.unwrap_or_else(|| chi2::cell_counts_for(n, &sampler.domain()));
             let pdf = |p: &Point| sampler.pdf(p);
-            Some(Histogram::new(Grid::new(&pdf, sampler.domain(), na, nb)?))
+            let grid = if sampler.chart_probability((0.0, 1.0), (0.0, 1.0)).is_some() {
+                let prob = |a, b| sampler.chart_probability(a, b).unwrap_or(0.0);
+                Grid::from_probability(&prob, sampler.domain(), na, nb)?
+            } else {
+                Grid::new(&pdf, sampler.domain(), na, nb)?
+            };
+            Some(Histogram::new(grid))
         } else {
             None
         };
@@ -309,7 +315,14 @@ impl Collector {
         let chi2 = match &self.hist {
             Some(h) => {
                 let pdf = |p: &Point| sampler.pdf(p);
-                Some(chi2::chi2_test(h, &pdf)?)
+                match sampler.exact_normalization() {
+                    Some(norm) => {
+                        let prob = |a, b| sampler.chart_probability(a, b).unwrap_or(0.0);
+                        let (probs, zero) = h.grid.probabilities_exact(&prob);
+                        Some(chi2::chi2_test_checked(h, &probs, &zero, Some(norm))?)
+                    }
+                    None => Some(chi2::chi2_test(h, &pdf)?),
+                }
             }
             None => None,
         };
