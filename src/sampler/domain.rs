@@ -72,10 +72,11 @@ fn cross(a: Point, b: Point) -> Point {
     ]
 }
 
-/// φ/2π in [0, 1) of the point's azimuth φ = atan2(y, x).
+/// φ/2π in [0, 1) of the point's azimuth φ = atan2(y, x) ([`super::trig::atan2`], within
+/// a few units in the last place of libm's).
 #[inline]
 pub fn azimuth_fraction(p: &Point) -> f64 {
-    let f = p[1].atan2(p[0]) * (0.5 / PI);
+    let f = super::trig::atan2(p[1], p[0]) * (0.5 / PI);
     if f < 0.0 {
         let g = f + 1.0;
         // f in (−ε, 0) rounds to 1.0: that is φ = 0.

@@ -34,6 +34,7 @@ pub mod registry;
 pub mod run;
 pub mod samples;
 pub mod table;
+pub mod trig;
 pub mod warps;
 pub mod weight;
 

@@ -53,7 +53,6 @@ pub const PART_POINTS: usize = 1 << 15;
 
 /// What one task of the parallel pass collected.
 struct Part {
-    cols: Vec<Vec<f64>>,
     counts: Vec<u32>,
     outside: u64,
     first_outside: Option<Point>,
@@ -61,9 +60,8 @@ struct Part {
 }
 
 impl Part {
-    fn new(m: usize, n: usize, cells: usize, weights: Option<WeightTally>) -> Part {
+    fn new(cells: usize, weights: Option<WeightTally>) -> Part {
         Part {
-            cols: (0..m).map(|_| Vec::with_capacity(n)).collect(),
             counts: vec![0; cells],
             outside: 0,
             first_outside: None,
@@ -215,15 +213,24 @@ impl Collector {
         let tally = self.weights;
         let seen = self.seen;
         let domain = sampler.domain();
-        let parts: Vec<Part> = (0..tasks)
+        // The columns grow by `count` values, written in place by the tasks (each its own
+        // PART_POINTS-long piece of every column): no per-task buffers, no copy.
+        let mut pieces: Vec<Vec<&mut [f64]>> = (0..tasks).map(|_| Vec::with_capacity(m)).collect();
+        for c in self.cols.iter_mut().take(m) {
+            let start = c.len();
+            c.resize(start + count, 0.0);
+            for (t, piece) in c[start..].chunks_mut(PART_POINTS).enumerate() {
+                pieces[t].push(piece);
+            }
+        }
+        let parts: Vec<Part> = pieces
             .into_par_iter()
-            .map_init(Scratch::default, |buf, t| {
+            .enumerate()
+            .map_init(Scratch::default, |buf, (t, mut cols)| {
                 let range = t * PART_POINTS..((t + 1) * PART_POINTS).min(count);
                 let first = seen + range.start as u64;
                 let (pts, ws) = points(range, buf);
                 let mut part = Part::new(
-                    m,
-                    pts.len(),
                     if grid.is_some() { cells } else { 0 },
                     tally.map(|t| WeightTally::new(t.rtol(), t.atol())),
                 );
@@ -234,7 +241,7 @@ impl Collector {
                     }
                 }
                 let mut v = [0.0f64; 8];
-                for p in pts.iter() {
+                for (k, p) in pts.iter().enumerate() {
                     // The chart first: on spheres and the disk its b is the azimuth, which
                     // the PIT of a warp with an azimuthal marginal then reuses.
                     let chart = grid.map(|g| g.domain.chart(p));
@@ -245,8 +252,8 @@ impl Collector {
                             }
                             _ => sampler.pit(p, &mut v[..m]),
                         }
-                        for (c, &x) in part.cols.iter_mut().zip(&v[..m]) {
-                            c.push(x);
+                        for (c, &x) in cols.iter_mut().zip(&v[..m]) {
+                            c[k] = x;
                         }
                     }
                     if let (Some(g), Some(ab)) = (grid, chart) {
@@ -270,9 +277,6 @@ impl Collector {
             .collect();
         self.seen += count as u64;
         for part in parts {
-            for (c, pc) in self.cols.iter_mut().zip(&part.cols) {
-                c.extend_from_slice(pc);
-            }
             if let Some(h) = &mut self.hist {
                 for (a, b) in h.counts.iter_mut().zip(&part.counts) {
                     *a += u64::from(*b);

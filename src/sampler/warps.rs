@@ -63,7 +63,7 @@ fn phi() -> MarginalInfo {
 /// The direction with cos θ = `z`, sin θ = `r` and azimuth 2π·`u`.
 #[inline]
 pub fn direction(z: f64, r: f64, u: f64) -> Point {
-    let (s, c) = (2.0 * PI * u).sin_cos();
+    let (s, c) = super::trig::sin_cos_turns(u);
     [r * c, r * s, z]
 }
 
