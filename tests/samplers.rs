@@ -1515,3 +1515,105 @@ fn long_text_parses_in_parallel_like_a_sequential_parse() {
         "{e}"
     );
 }
+
+/// The README's table beside Mitsuba's test (between `<!-- mitsuba-table:begin/end -->`):
+/// the rngharness column's figures are what the binary and the library print now (the
+/// exp-1.02 control at 10^6 and 3·10^6, φ = 2π·frac(7u₁) at 10^3, the 1.01 pdf's integral,
+/// the GGX weight control); the Mitsuba column is text. Regenerated with
+/// `fixtures/scripts/readme_sampler_figures.sh`; fails when they drift.
+#[test]
+fn readme_mitsuba_table_matches_the_binary() {
+    let p_text = |v: &serde_json::Value| -> String {
+        let p = v["p"].as_f64().unwrap();
+        if p >= 1e-3 {
+            format!("{p:.3}")
+        } else {
+            format!("10^{:.1}", v["log10_p"].as_f64().unwrap())
+        }
+    };
+    let json = |args: &[&str]| -> serde_json::Value {
+        let mut a = args.to_vec();
+        a.extend(["--json", "-", "--no-svg", "-q"]);
+        serde_json::from_slice(&cli(&a).stdout).unwrap()
+    };
+    let verdict = |v: &serde_json::Value| v["kind"].as_str().unwrap().to_uppercase();
+    let e1 = json(&["control-cosine-exp1.02", "--n", "1e6", "--seed", "7"]);
+    let e3 = json(&[
+        "control-cosine-exp1.02",
+        "--n",
+        "3e6",
+        "--seed",
+        "7",
+        "--chi2-only",
+    ]);
+    let frac = WarpTest::new(
+        Domain::hemisphere(),
+        |u: &[f64]| {
+            let (r, phi) = (u[0].sqrt(), 2.0 * PI * (7.0 * u[0]).fract());
+            [r * phi.cos(), r * phi.sin(), (1.0 - u[0]).sqrt()]
+        },
+        |p: &[f64; 3]| p[2].max(0.0) / PI,
+    )
+    .samples(1000)
+    .run()
+    .unwrap();
+    let frac_p = frac.run.chi2.as_ref().unwrap().p_value;
+    let norm = {
+        let s = sampler::expr::ExprPdf::new("1.01*cos(theta)/pi", "hemisphere").unwrap();
+        let pdf = |p: &[f64; 3]| rngharness::sampler::Sampler::pdf(&s, p);
+        chi2::normalization(&pdf, &Domain::hemisphere())
+    };
+    let g = json(&[
+        "control-ggx-reflection-microfacet-pdf",
+        "--n",
+        "2^17",
+        "--seed",
+        "8",
+    ]);
+    let gw = &g["run"]["weights"];
+    let table = format!(
+        "| | rngharness `sampler` (regenerated from the binary) | Mitsuba 3.9 `ChiSquareTest` (earlier run) |\n\
+         | --- | --- | --- |\n\
+         | cos^1.02 lobe claiming cos θ/π | n = 10^6, seed 7: KS p = {} ({}), chi-square p = {}; n = 3·10^6: chi-square p = {} ({}) | chi-square needs 3·10^6 |\n\
+         | φ = 2π·frac(7u₁) (reused uniform) | n = 10^3: chi-square p = {} ({}) | fails from n = 10^3 |\n\
+         | pdf 1.01·cos θ/π | ∫pdf = {:.12} ± {:.0e}: FAIL at any n (normalization to 1e-10) | caught only once the chi-square sees it |\n\
+         | GGX reflection, weights over the microfacet pdf | n = 2^17, seed 8: KS p = {}, chi-square p = {} (the law is right); {} of {} weights off → {} | not compared |\n\
+         | user pdf and domain | `--pdf-expr`, `--pdf-table`, `--domain` (6 domains), sample files (text, `.npy`, raw) with weights (`--f-expr`), the GGX BSDF adapter | any Python pdf and domain; weighted samples; BSDF, emitter and microfacet adapters |\n\
+         | time at n = 10^7 | see the bench figures above (timings are measured in `cargo bench`, never in tests) | 0.11 s wall for the test call, 0.51 s for the whole process (single-precision, JIT) |\n",
+        p_text(&e1["run"]["ks"]["p_value"]),
+        verdict(&e1["verdict"]),
+        p_text(&e1["run"]["chi2"]["p_value"]),
+        p_text(&e3["run"]["chi2"]["p_value"]),
+        verdict(&e3["verdict"]),
+        if frac_p.p() >= 1e-3 {
+            format!("{:.3}", frac_p.p())
+        } else {
+            format!("10^{:.1}", frac_p.log10_p())
+        },
+        frac.run.verdict().label().to_uppercase(),
+        norm.0,
+        norm.1.max(1e-16),
+        p_text(&g["run"]["ks"]["p_value"]),
+        p_text(&g["run"]["chi2"]["p_value"]),
+        gw["mismatches"],
+        gw["checked"],
+        verdict(&g["verdict"]),
+    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/README.md");
+    let text = std::fs::read_to_string(path).unwrap();
+    let (begin, end) = (
+        "<!-- mitsuba-table:begin -->\n",
+        "<!-- mitsuba-table:end -->",
+    );
+    let i = text.find(begin).expect("the README has the Mitsuba table") + begin.len();
+    let j = text.find(end).unwrap();
+    if std::env::var_os("RNGHARNESS_UPDATE_README").is_some() {
+        std::fs::write(path, format!("{}{table}{}", &text[..i], &text[j..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        &text[i..j],
+        table,
+        "the README's table beside Mitsuba drifted: run fixtures/scripts/readme_sampler_figures.sh"
+    );
+}
