@@ -73,10 +73,20 @@ fn header_columns(fields: &[&str]) -> Option<(Columns, bool)> {
     cols.map(|c| (c, weighted))
 }
 
-fn split_fields(line: &str) -> Vec<&str> {
-    line.split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+/// Split a line into its fields, the first `buf.len()` into `buf` (no allocation per
+/// line); returns how many fields the line has.
+fn split_fields<'a>(line: &'a str, buf: &mut [&'a str; 5]) -> usize {
+    let mut n = 0;
+    for f in line
+        .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
         .filter(|s| !s.is_empty())
-        .collect()
+    {
+        if n < buf.len() {
+            buf[n] = f;
+        }
+        n += 1;
+    }
+    n
 }
 
 /// Text at least this long is parsed in parallel chunks (after its first data line).
@@ -221,7 +231,9 @@ fn parse_lines(
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let fields = split_fields(line);
+        let mut buf = [""; 5];
+        let count = split_fields(line, &mut buf);
+        let fields: &[&str] = &buf[..count.min(buf.len())];
         if !st.seen_data
             && fields.iter().any(|f| f.parse::<f64>().is_err())
             && let Some((h, hw)) = header_columns(&fields)
@@ -253,14 +265,14 @@ fn parse_lines(
         st.seen_data = true;
         let mut vals = [0.0f64; 3];
         let wcol = usize::from(st.weighted);
-        if fields.len() > 3 + wcol || fields.len() <= wcol {
+        if count > 3 + wcol || count <= wcol {
             return Err(err(
                 lineno,
                 None,
                 format!(
                     "{} fields; a sample is x,y,z (3 fields), theta,phi or x,y (2 fields), \
                      or x (1 field){}",
-                    fields.len(),
+                    count,
                     if st.weighted { ", then its weight" } else { "" }
                 ),
             ));
