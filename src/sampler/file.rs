@@ -236,7 +236,7 @@ fn parse_lines(
         let fields: &[&str] = &buf[..count.min(buf.len())];
         if !st.seen_data
             && fields.iter().any(|f| f.parse::<f64>().is_err())
-            && let Some((h, hw)) = header_columns(&fields)
+            && let Some((h, hw)) = header_columns(fields)
         {
             if st.weighted && !hw {
                 return Err(err(
