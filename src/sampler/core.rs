@@ -59,8 +59,44 @@ pub trait Sampler: Send + Sync {
     /// The point for `u` (length [`Sampler::dimension`], values in [0, 1)).
     fn sample(&self, u: &[f64]) -> Point;
 
+    /// Whether the sampler returns a weight with each point, as a renderer's BSDF sampling
+    /// does (w = f·|cos θ|/pdf; checked by [`super::weight`] against [`Sampler::f_value`]).
+    fn weighted(&self) -> bool {
+        false
+    }
+
+    /// The point for `u` and the weight returned with it ([`Sampler::weighted`] samplers;
+    /// the default's weight is NaN and is never judged).
+    fn sample_weighted(&self, u: &[f64]) -> (Point, f64) {
+        (self.sample(u), f64::NAN)
+    }
+
+    /// The f (a BSDF's value for the sampler's fixed outgoing direction) whose
+    /// f·|cos θ|/pdf the weight at `p` must be, when the sampler knows it.
+    fn f_value(&self, _p: &Point) -> Option<f64> {
+        None
+    }
+
+    /// What [`Sampler::f_value`] is, for reports.
+    fn describe_f(&self) -> String {
+        String::new()
+    }
+
     /// The claimed pdf at `p` with respect to the domain's measure (0 outside its support).
     fn pdf(&self, p: &Point) -> f64;
+
+    /// J·∫∫ pdf over the chart rectangle [a0, a1] × [b0, b1], when the law knows it exactly
+    /// (a tabulated pdf, whose discontinuities adaptive quadrature would resolve poorly);
+    /// `None`: the chi-square integrates the pdf numerically.
+    fn chart_probability(&self, _a: (f64, f64), _b: (f64, f64)) -> Option<f64> {
+        None
+    }
+
+    /// The pdf's integral over the domain and a bound on its error, when known without
+    /// quadrature (with [`Sampler::chart_probability`]).
+    fn exact_normalization(&self) -> Option<(f64, f64)> {
+        None
+    }
 
     /// The marginals whose exact CDFs are known, in the order [`Sampler::pit`] writes them.
     fn marginals(&self) -> Vec<MarginalInfo>;
