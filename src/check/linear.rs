@@ -557,7 +557,7 @@ impl MatrixRankCheck {
             .figure("max_deficiency", max_def)
             .figure("min_rank", l - max_def);
         let p = if n as f64 * rank_ln_deficiency_tail(self.l, 2).exp() >= 5.0 {
-            let (x, df, p) = self.chi_square_of(&counts, n)?;
+            let (x, df, p) = self.chi_square_of(counts, n)?;
             o = o.figure("chi2", x).figure("df", df).figure(
                 "expected_fraction_full_rank",
                 rank_ln_probability(l, l, l).exp(),
