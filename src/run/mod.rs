@@ -16,6 +16,7 @@
 //! # Ok::<(), rngharness::Error>(())
 //! ```
 
+pub mod checkpoint;
 pub mod merge;
 pub mod observer;
 pub mod plan;

@@ -23,7 +23,7 @@ pub trait RunObserver: Sync {
     /// A progressive run reached a checkpoint on source `spec`.
     fn checkpoint(&self, _spec: &str, _checkpoint: &crate::report::progression::Checkpoint) {}
     /// A progressive run's state at its latest checkpoint (for `run --resume`).
-    fn saved(&self, _state: &super::progressive::Saved) {}
+    fn saved(&self, _state: &super::checkpoint::Saved) {}
 }
 
 /// An observer that hears nothing.
