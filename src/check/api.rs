@@ -83,6 +83,14 @@ pub trait Check: Send + Sync {
         0
     }
 
+    /// The CPU cost of one of its words, in nanoseconds as measured on a 2-core test machine
+    /// (`standard`, release): what a sharded run balances whole checks by, so that sorting
+    /// checks (birthday spacings ≈ 25 ns/word, collision ≈ 16) do not pile up in one shard
+    /// beside counting checks (≈ 4 ns/word, the default). Only relative values matter.
+    fn cost_per_word(&self) -> u64 {
+        4
+    }
+
     /// Run the check.
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome>;
 

@@ -109,8 +109,9 @@ impl Battery {
     /// How a sharded run shares each check of a seedable source (read off `g`, the source at
     /// the run seed, without drawing from it): an additive check is split by units in every
     /// shard; every other check goes whole to one shard, the checks taken by decreasing
-    /// words needed, each to the shard with the fewest words so far (ties to the lowest
-    /// index) — deterministic, so every shard computes the same assignment.
+    /// cost (words needed × [`Check::cost_per_word`]), each to the shard with the least cost
+    /// so far (ties to the lowest index; the words a shard discards to reach its shares count
+    /// as cost) — deterministic, so every shard computes the same assignment.
     fn shares(&self, g: &mut dyn Generator, count: u32) -> Vec<Share> {
         let mut shares: Vec<Share> = self
             .checks
@@ -123,15 +124,31 @@ impl Battery {
         let mut whole: Vec<usize> = (0..shares.len())
             .filter(|&i| matches!(shares[i], Share::Whole(_)))
             .collect();
-        whole.sort_by_key(|&i| (std::cmp::Reverse(self.checks[i].words_needed()), i));
+        let cost = |i: usize| {
+            let c = &self.checks[i];
+            c.words_needed().max(1).saturating_mul(c.cost_per_word())
+        };
+        whole.sort_by_key(|&i| (std::cmp::Reverse(cost(i)), i));
+        // A shard that cannot jump discards the words before its share of every split check
+        // (≈ 2 ns each, raw generation): counted in its load, so whole checks go elsewhere.
         let mut load = vec![0u64; count as usize];
+        if !g.advance(0) {
+            for share in &shares {
+                if let Share::Split(split) = share {
+                    for (k, l) in load.iter_mut().enumerate() {
+                        let before = split.units.saturating_mul(k as u64) / count as u64;
+                        *l = l.saturating_add(before.saturating_mul(split.words_per_unit) * 2);
+                    }
+                }
+            }
+        }
         for i in whole {
             let (k, _) = load
                 .iter()
                 .enumerate()
                 .min_by_key(|&(k, &l)| (l, k))
                 .expect("at least one shard");
-            load[k] = load[k].saturating_add(self.checks[i].words_needed().max(1));
+            load[k] = load[k].saturating_add(cost(i));
             shares[i] = Share::Whole(k as u32);
         }
         shares

@@ -428,6 +428,10 @@ impl Check for CollisionCheck {
         m
     }
 
+    fn cost_per_word(&self) -> u64 {
+        16
+    }
+
     fn words_needed(&self) -> u64 {
         self.cells.words()
     }
@@ -556,6 +560,10 @@ impl Check for BirthdaySpacingsCheck {
         let mut m = BTreeMap::new();
         self.cells.record(&mut m);
         m
+    }
+
+    fn cost_per_word(&self) -> u64 {
+        25
     }
 
     fn words_needed(&self) -> u64 {

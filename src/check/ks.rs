@@ -176,6 +176,10 @@ impl Check for KsCheck {
         m
     }
 
+    fn cost_per_word(&self) -> u64 {
+        34
+    }
+
     fn words_needed(&self) -> u64 {
         self.n.saturating_mul(self.reps)
     }

@@ -413,6 +413,10 @@ impl Check for MatrixRankCheck {
 
     /// ⌈n·L²/s⌉ words. With the default s this assumes at least 31 usable bits (every
     /// built-in generator), so it is an upper bound: 32-bit words draw ⌈n·L²/32⌉.
+    fn cost_per_word(&self) -> u64 {
+        8
+    }
+
     fn words_needed(&self) -> u64 {
         self.words_for(self.s.unwrap_or(31u32.saturating_sub(self.r).max(1)))
     }
@@ -804,6 +808,10 @@ impl Check for LinearComplexityCheck {
         m.insert("bits".into(), serde_json::json!(self.bits));
         m.insert("bit".into(), serde_json::json!(self.bit));
         m
+    }
+
+    fn cost_per_word(&self) -> u64 {
+        11
     }
 
     fn words_needed(&self) -> u64 {

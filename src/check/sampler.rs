@@ -95,6 +95,10 @@ impl Check for SamplerCheck {
         m
     }
 
+    fn cost_per_word(&self) -> u64 {
+        60
+    }
+
     fn words_needed(&self) -> u64 {
         self.n.saturating_mul(self.sampler.dimension() as u64)
     }

@@ -92,6 +92,10 @@ impl Check for Viewed {
 
     /// The inner check's words, in source words: a fold of K bits reads 32/K source words
     /// per word, `halves` half a word.
+    fn cost_per_word(&self) -> u64 {
+        self.inner.cost_per_word()
+    }
+
     fn words_needed(&self) -> u64 {
         let w = self.inner.words_needed();
         match self.view {
