@@ -358,18 +358,8 @@ impl Check for FrequencyCheck {
         };
         let mut s = KeyStream::new(input.generator, keys);
         let mut counts = vec![0u32; self.d as usize];
-        if let Some(stop) = self.count_values(&mut s, &mut counts, units)? {
-            return Ok(Counted::Done(second_level::judge_single(
-                stop,
-                &input.bands,
-            )));
-        }
-        Ok(Counted::Tally(Tally {
-            units,
-            words: s.drawn(),
-            cells: counts.iter().map(|&c| c as u64).collect(),
-            extra: Default::default(),
-        }))
+        let stop = self.count_values(&mut s, &mut counts, units)?;
+        Ok(counted(stop, &counts, units, s.drawn(), &input.bands))
     }
 
     fn judge(&self, input: &mut CheckInput<'_>, tally: &Tally) -> Result<Outcome> {
@@ -392,6 +382,26 @@ pub fn check_cells(id: &str, tally: &Tally, cells: u64) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// What a counting check's pass found: its cell counts as a [`Tally`] of `units` units read
+/// from `words` words, or, when the stream ended first (`stop`), the outcome that says so.
+pub(crate) fn counted(
+    stop: Option<Step>,
+    counts: &[u32],
+    units: u64,
+    words: u64,
+    bands: &crate::stats::Bands,
+) -> Counted {
+    match stop {
+        Some(stop) => Counted::Done(second_level::judge_single(stop, bands)),
+        None => Counted::Tally(Tally {
+            units,
+            words,
+            cells: counts.iter().map(|&c| c as u64).collect(),
+            extra: Default::default(),
+        }),
+    }
 }
 
 #[cfg(test)]

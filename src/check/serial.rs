@@ -41,8 +41,8 @@ use super::api::{
 };
 use super::bits::{Bits, KeyStream};
 use super::chi_square::{
-    MAX_CELLS, MIN_EXPECTED, bins_param, check_cells, equal_cells_statistic, pearson_pvalue,
-    r_param, reps_param, short,
+    MAX_CELLS, MIN_EXPECTED, bins_param, check_cells, counted, equal_cells_statistic,
+    pearson_pvalue, r_param, reps_param, short,
 };
 use super::params::CheckParams;
 use super::second_level::{self, Step};
@@ -435,18 +435,8 @@ impl Check for SerialCheck {
         let cells = self.cells().unwrap_or(0) as usize;
         let mut s = KeyStream::new(input.generator, keys);
         let mut counts = vec![0u32; cells];
-        if let Some(stop) = self.count_into(&mut s, &mut counts, units)? {
-            return Ok(Counted::Done(second_level::judge_single(
-                stop,
-                &input.bands,
-            )));
-        }
-        Ok(Counted::Tally(Tally {
-            units,
-            words: s.drawn(),
-            cells: counts.iter().map(|&c| c as u64).collect(),
-            extra: Default::default(),
-        }))
+        let stop = self.count_into(&mut s, &mut counts, units)?;
+        Ok(counted(stop, &counts, units, s.drawn(), &input.bands))
     }
 
     fn judge(&self, input: &mut CheckInput<'_>, tally: &Tally) -> Result<Outcome> {
