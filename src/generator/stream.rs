@@ -36,6 +36,9 @@ use std::time::{Duration, Instant};
 /// The process groups of the `cmd:` children still running (their leaders' pids).
 static CHILDREN: Mutex<Vec<u32>> = Mutex::new(Vec::new());
 
+/// Set by [`end_children`]: no `cmd:` child is started after it.
+static ENDING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// The longest a read of a command or of stdin waits for data (`None`: no bound).
 static READ_TIMEOUT: Mutex<Option<Duration>> = Mutex::new(None);
 
@@ -55,7 +58,11 @@ pub fn set_read_timeout(timeout: Option<Duration>) {
 /// End (SIGKILL) the process group of every `cmd:` child still running. Called on an
 /// interrupt, just before the process exits; streams dropped later find their child gone.
 pub fn end_children() {
-    let groups = std::mem::take(&mut *CHILDREN.lock().unwrap_or_else(|e| e.into_inner()));
+    let groups = {
+        let mut children = CHILDREN.lock().unwrap_or_else(|e| e.into_inner());
+        ENDING.store(true, std::sync::atomic::Ordering::SeqCst);
+        std::mem::take(&mut *children)
+    };
     for pid in groups {
         kill_group(pid);
     }
@@ -423,13 +430,20 @@ impl StreamGenerator {
                 // run is interrupted.
                 #[cfg(unix)]
                 std::os::unix::process::CommandExt::process_group(&mut command, 0);
+                // Spawned and registered under one lock, so an interrupt ([`end_children`])
+                // either comes first (and no child is started) or finds this one registered.
+                let mut children = CHILDREN.lock().unwrap_or_else(|e| e.into_inner());
+                if ENDING.load(std::sync::atomic::Ordering::SeqCst) {
+                    return Err(Error::stream(
+                        label,
+                        "not started: the run is being interrupted",
+                    ));
+                }
                 let mut child = command
                     .spawn()
                     .map_err(|e| Error::io(format!("{label}: could not start `sh`"), e))?;
-                CHILDREN
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .push(child.id());
+                children.push(child.id());
+                drop(children);
                 let out = child.stdout.take().expect("stdout was piped");
                 (buffered(out), Some(child))
             }
