@@ -171,15 +171,16 @@ impl SerialCheck {
     }
 
     /// The non-overlapping test's Pearson X² of one replication's tuple counts (`counts[c]`
-    /// tuples in cell c, n in all) and its d^t − 1 degrees of freedom; the p-value is
+    /// tuples in cell c) and its d^t − 1 degrees of freedom; the p-value is
     /// [`pearson_pvalue`]`(df, X², n, d^t)`. Public so that the statistic's null law (the
     /// counts are multinomial) can be sampled directly, at sizes too large to replicate
     /// through a generator. Not the overlapping test's statistic (its counts are not
     /// multinomial).
-    pub fn tuple_statistic(&self, counts: &[u32]) -> (f64, f64) {
+    pub fn tuple_statistic<C: Copy + Into<u64>>(&self, counts: &[C]) -> (f64, f64) {
+        let n: u64 = counts.iter().map(|&c| c.into()).sum();
         let cells = counts.len() as u64;
         (
-            equal_cells_statistic(counts, self.n as f64 / cells as f64),
+            equal_cells_statistic(counts, n as f64 / cells as f64),
             (cells - 1) as f64,
         )
     }
@@ -327,8 +328,8 @@ impl SerialCheck {
                 ],
             )
         } else {
-            let x = equal_cells_statistic(counts, n as f64 / cells as f64);
-            (x, (cells - 1) as f64, vec![])
+            let (x, df) = self.tuple_statistic(counts);
+            (x, df, vec![])
         };
         let p = pearson_pvalue(df, x, n, cells)?;
         let empty = counts.iter().filter(|&&c| c.into() == 0).count();
