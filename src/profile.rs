@@ -6,10 +6,16 @@
 //! description = "what it is for"
 //! seed = 12345                       # default run seed
 //! generators = ["minstd", "mt19937"] # used when no generator is named
+//! include = ["standard"]            # every check of these built-ins first
 //! [[checks]]
 //! id = "cycle"
 //! params = { budget = "2^30" }       # numbers or strings (2^k±d, 0x…)
 //! ```
+//!
+//! `include` is how the longer profiles nest (`brief` includes `standard`, `default` includes
+//! `brief` and `deep`, `full` includes `default`): a stronger profile holds every check of the
+//! ones it includes by construction, and adds its own, larger ones after them. A check that
+//! two included profiles share (the same id and parameters) is run once.
 
 use crate::check::{self, Check, CheckParams};
 use crate::{Error, Result};
@@ -36,12 +42,17 @@ pub struct Profile {
     /// did as expected (the known-bad ones failed, the good ones passed).
     #[serde(default)]
     pub expect: BTreeMap<String, String>,
-    /// The checks, in order.
+    /// Built-in profiles whose checks come first, in order (resolved by [`Profile::parse`],
+    /// which leaves the list as written for the record).
+    #[serde(default)]
+    pub include: Vec<String>,
+    /// The checks, in order (after [`Profile::parse`], the included ones first).
+    #[serde(default)]
     pub checks: Vec<ProfileCheck>,
 }
 
 /// One check of a profile.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProfileCheck {
     /// The check id.
@@ -59,6 +70,9 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("smoke", include_str!("profiles/smoke.toml")),
     ("standard", include_str!("profiles/standard.toml")),
     ("deep", include_str!("profiles/deep.toml")),
+    ("brief", include_str!("profiles/brief.toml")),
+    ("default", include_str!("profiles/default.toml")),
+    ("full", include_str!("profiles/full.toml")),
     ("birthday64", include_str!("profiles/birthday64.toml")),
 ];
 
@@ -66,9 +80,61 @@ pub const BUILT_IN: &[(&str, &str)] = &[
 pub const DEFAULT_PROFILE: &str = "smoke";
 
 impl Profile {
-    /// Parse TOML; `origin` names the source in errors.
+    /// Parse TOML; `origin` names the source in errors. Included profiles are resolved:
+    /// their checks come first, each check once.
     pub fn parse(text: &str, origin: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| Error::invalid(origin.to_string(), e.to_string()))
+        Profile::parse_nested(text, origin, 0)
+    }
+
+    /// [`Profile::parse`] at `depth` includes down (a cycle of includes is refused).
+    fn parse_nested(text: &str, origin: &str, depth: usize) -> Result<Self> {
+        let mut p: Profile =
+            toml::from_str(text).map_err(|e| Error::invalid(origin.to_string(), e.to_string()))?;
+        if p.include.is_empty() {
+            if p.checks.is_empty() {
+                return Err(Error::invalid(
+                    origin.to_string(),
+                    "a profile needs checks (`[[checks]]`) or profiles to include (`include`)",
+                ));
+            }
+            return Ok(p);
+        }
+        if depth >= 8 {
+            return Err(Error::invalid(
+                origin.to_string(),
+                "profiles include each other in a cycle (or more than 8 deep)",
+            ));
+        }
+        let mut checks: Vec<ProfileCheck> = Vec::new();
+        for name in &p.include {
+            let Some((n, inner)) = BUILT_IN.iter().find(|(n, _)| n == name) else {
+                return Err(Error::invalid(
+                    format!("{origin}: include"),
+                    format!(
+                        "no built-in profile `{name}` (known: {})",
+                        BUILT_IN
+                            .iter()
+                            .map(|(n, _)| *n)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            };
+            let included =
+                Profile::parse_nested(inner, &format!("built-in profile `{n}`"), depth + 1)?;
+            for c in included.checks {
+                if !checks.contains(&c) {
+                    checks.push(c);
+                }
+            }
+        }
+        for c in std::mem::take(&mut p.checks) {
+            if !checks.contains(&c) {
+                checks.push(c);
+            }
+        }
+        p.checks = checks;
+        Ok(p)
     }
 
     /// A built-in profile by name.
@@ -145,5 +211,52 @@ mod tests {
             );
         }
         assert!(BUILT_IN.iter().any(|(n, _)| *n == DEFAULT_PROFILE));
+    }
+
+    #[test]
+    fn includes_come_first_each_check_once() {
+        let p = Profile::parse(
+            "name = \"x\"\ninclude = [\"smoke\", \"smoke\"]\n[[checks]]\nid = \"period\"\n\
+             [[checks]]\nid = \"linear-complexity\"\nparams = { bits = \"2^17\" }\n",
+            "x.toml",
+        )
+        .unwrap();
+        let smoke = Profile::built_in("smoke").unwrap().checks;
+        // smoke's checks once, in its order; `period` (also in smoke) not again; the new one last.
+        assert_eq!(p.checks.len(), smoke.len() + 1);
+        assert_eq!(p.checks[..smoke.len()], smoke[..]);
+        assert_eq!(p.checks.last().unwrap().id, "linear-complexity");
+        assert_eq!(p.include, ["smoke", "smoke"]);
+    }
+
+    #[test]
+    fn a_bad_include_or_an_empty_profile_is_refused_by_name() {
+        let e = Profile::parse("name = \"x\"\ninclude = [\"nope\"]\n", "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("x.toml") && e.contains("`nope`") && e.contains("smoke"),
+            "{e}"
+        );
+        let e = Profile::parse("name = \"x\"\n", "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x.toml") && e.contains("needs checks"), "{e}");
+    }
+
+    #[test]
+    fn the_long_profiles_nest_by_include() {
+        for (name, inner) in [
+            ("brief", "standard"),
+            ("default", "deep"),
+            ("full", "default"),
+        ] {
+            let (outer, inner) = (
+                Profile::built_in(name).unwrap().checks,
+                Profile::built_in(inner).unwrap().checks,
+            );
+            assert!(inner.iter().all(|c| outer.contains(c)), "{name}");
+            assert!(outer.len() > inner.len(), "{name}");
+        }
     }
 }

@@ -235,7 +235,7 @@ fn every_built_in_profile_builds() {
 /// The parameters of a check that set its sample size: a stronger profile may raise them.
 /// Every other parameter (bits s, r, d, t, k, l, bit, the sampler, the view) names *which*
 /// test it is and must be equal.
-const SIZE_PARAMS: &[&str] = &["n", "N", "bits", "budget", "dims"];
+const SIZE_PARAMS: &[&str] = &["n", "N", "bits", "budget", "dims", "bytes"];
 
 /// A check of a profile as it is built: its id and its recorded parameters (defaults filled
 /// in, the view included).
@@ -285,8 +285,17 @@ fn profiles_nest_smoke_standard_deep() {
     // Each profile is at least as strong as the one before on every defect: every check of
     // the weaker appears in the stronger with at least its sample size and the same view
     // (`covers`), so a generator that fails a check of `smoke` meets that check again, at
-    // least as large, in `standard` and in `deep`.
-    for pair in ["smoke", "standard", "deep"].windows(2) {
+    // least as large, in `standard` and in `deep`; and so on along the long profiles
+    // (standard ⊆ brief ⊆ default ⊆ full, deep ⊆ default).
+    let pairs = [
+        ("smoke", "standard"),
+        ("standard", "deep"),
+        ("standard", "brief"),
+        ("brief", "default"),
+        ("deep", "default"),
+        ("default", "full"),
+    ];
+    for pair in pairs.map(|(a, b)| [a, b]) {
         let (weak, strong) = (built_checks(pair[0]), built_checks(pair[1]));
         let missing: Vec<_> = weak
             .iter()

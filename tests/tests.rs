@@ -40,6 +40,7 @@ mod schema;
 mod shard;
 mod shard_progressive;
 mod spectral;
+mod stream_battery;
 mod streams;
 mod tables;
 mod theory;

@@ -57,8 +57,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
     scene: SceneRole::Skipped {
         rank: 2,
         reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in no profile: run it with \
-             `--check autocorrelation`)",
+            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
         ),
     },
 }];

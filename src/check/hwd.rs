@@ -100,7 +100,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
         rank: 3,
         reason: SkipReason::Always(
             "GF(2) structure of the bits does not bias floating-point estimators at this scale \
-             (in no profile: run it with `--check hwd`)",
+             (in the brief, default and full profiles)",
         ),
     },
 }];

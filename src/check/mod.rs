@@ -31,6 +31,7 @@ pub mod sampler;
 pub mod second_level;
 pub mod serial;
 pub mod stream;
+pub mod streamed;
 pub mod viewed;
 pub mod weight_distribution;
 

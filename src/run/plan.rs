@@ -158,6 +158,7 @@ impl RunPlan {
             seed: None,
             generators: Vec::new(),
             expect: Default::default(),
+            include: Vec::new(),
             checks: Vec::new(),
         };
         RunPlan::assemble(profile, Vec::new(), None, o)
@@ -171,6 +172,7 @@ impl RunPlan {
             seed: None,
             generators: vec![plan.scene.generator.clone()],
             expect: Default::default(),
+            include: Vec::new(),
             checks: Vec::new(),
         };
         let checks = plan.build_checks()?;

@@ -33,12 +33,10 @@ use crate::report::progression::{
 use crate::report::{CheckReport, GeneratorReport, Report};
 use crate::stats::Bands;
 use crate::{Error, Result};
-use rayon::prelude::*;
-use std::sync::mpsc;
 use std::time::Instant;
 
 /// Words per block handed from the reader to the checks.
-pub const BLOCK: usize = 1 << 16;
+pub use crate::check::stream::drive::BLOCK;
 
 pub use super::checkpoint::{FIRST_CHECKPOINT, Options, Saved, SavedRun, Until};
 
@@ -106,7 +104,8 @@ pub fn run_source(
             let share = limit_words.map(|l| l / n).ok_or_else(|| {
                 Error::invalid(
                     "--shard",
-                    "a sharded progressive run needs a length (--until SIZE, the whole run's:                      each shard reads SIZE/COUNT), not --until fail",
+                    "a sharded progressive run needs a length (--until SIZE, the whole run's: \
+                     each shard reads SIZE/COUNT), not --until fail",
                 )
             })?;
             limit_words = Some(share);
@@ -158,106 +157,69 @@ pub fn run_source(
         }
     }
     let t_offset = row.progression.as_ref().map_or(0.0, |p| p.seconds);
-    let (full_tx, full_rx) = mpsc::sync_channel::<(Vec<u64>, usize)>(4);
-    let (free_tx, free_rx) = mpsc::channel::<Vec<u64>>();
-    for _ in 0..4 {
-        let _ = free_tx.send(vec![0u64; BLOCK]);
-    }
-    let mut read_error = None;
-    std::thread::scope(|scope| {
-        let reader = scope.spawn(move || {
-            let mut read = 0u64;
-            while let Ok(mut buf) = free_rx.recv() {
-                let want = limit_words.map_or(BLOCK as u64, |l| (l - read).min(BLOCK as u64));
-                if want == 0 {
-                    break;
-                }
-                let got = g.fill_words(&mut buf[..want as usize]);
-                read += got as u64;
-                let short = (got as u64) < want;
-                if full_tx.send((buf, got)).is_err() || short {
-                    break;
-                }
-            }
-            drop(full_tx);
-            g.take_error().or_else(|| g.close())
-        });
-        let mut ended = Stopped::EndOfStream;
-        while let Ok((buf, got)) = full_rx.recv() {
-            let block = &buf[..got];
-            if opts.parallel {
-                accs.par_iter_mut().for_each(|a| a.feed(block));
-            } else {
-                accs.iter_mut().for_each(|a| a.feed(block));
-            }
-            words += got as u64;
-            let _ = free_tx.send(buf);
+    let mut ended = Stopped::EndOfStream;
+    let (err, _) = stream::drive::drive(
+        g.as_mut(),
+        limit_words.map(|l| l.saturating_sub(words)),
+        opts.parallel,
+        &mut accs,
+        |accs, fed| {
+            words += fed.got as u64;
             let at_limit = limit_words == Some(words);
-            let short = got < BLOCK && !at_limit;
-            if words == next_cp || at_limit || (short && words > 0) {
-                let mut cp = checkpoint(&accs, &labels, &bands, words * wb, t0, t_offset);
-                if plan.shard.is_some() {
-                    cp.states = Some(accs.iter().map(|a| a.state()).collect());
-                }
-                let failed = record(&mut kept, &accs, &bands, &cp, &mut row);
-                observer.checkpoint(&spec, &cp);
-                let prog = row.progression.as_mut().expect("a progressive row");
-                prog.checkpoints.push(cp);
-                prog.bytes = words * wb;
-                prog.seconds = t_offset + t0.elapsed().as_secs_f64();
-                row.checks = reports(&accs, &kept, &row, plan);
-                observer.saved(&Saved {
-                    run: start.run.clone(),
-                    done: base.generators.clone(),
-                    current: row.clone(),
-                    words,
-                    states: labels
-                        .iter()
-                        .cloned()
-                        .zip(accs.iter().map(|a| a.state()))
-                        .collect(),
-                });
-                let mut partial = base.clone();
-                partial.generators.push(row.clone());
-                // A shard's states go in its final report and its saved state only: `merge`
-                // takes no partial report (as for the tallies of a fixed-size shard).
-                for g in &mut partial.generators {
-                    for cp in g.progression.iter_mut().flat_map(|p| &mut p.checkpoints) {
-                        cp.states = None;
-                    }
-                }
-                policy::summarize(&mut partial);
-                observer.partial(&partial);
-                while next_cp <= words {
-                    next_cp *= 2;
-                }
-                if failed && !opts.keep_going {
-                    ended = Stopped::FirstFailure;
-                    break;
-                }
-                if at_limit {
-                    ended = Stopped::Until;
-                    break;
+            let short = fed.short && !at_limit;
+            if !(words == next_cp || at_limit || (short && words > 0)) {
+                return false;
+            }
+            let mut cp = checkpoint(accs, &labels, &bands, words * wb, t0, t_offset);
+            if plan.shard.is_some() {
+                cp.states = Some(accs.iter().map(|a| a.state()).collect());
+            }
+            let failed = record(&mut kept, accs, &bands, &cp, &mut row);
+            observer.checkpoint(&spec, &cp);
+            let prog = row.progression.as_mut().expect("a progressive row");
+            prog.checkpoints.push(cp);
+            prog.bytes = words * wb;
+            prog.seconds = t_offset + t0.elapsed().as_secs_f64();
+            row.checks = reports(accs, &kept, &row, plan);
+            observer.saved(&Saved {
+                run: start.run.clone(),
+                done: base.generators.clone(),
+                current: row.clone(),
+                words,
+                states: labels
+                    .iter()
+                    .cloned()
+                    .zip(accs.iter().map(|a| a.state()))
+                    .collect(),
+            });
+            let mut partial = base.clone();
+            partial.generators.push(row.clone());
+            // A shard's states go in its final report and its saved state only: `merge`
+            // takes no partial report (as for the tallies of a fixed-size shard).
+            for g in &mut partial.generators {
+                for cp in g.progression.iter_mut().flat_map(|p| &mut p.checkpoints) {
+                    cp.states = None;
                 }
             }
-            if short {
-                break;
+            policy::summarize(&mut partial);
+            observer.partial(&partial);
+            while next_cp <= words {
+                next_cp *= 2;
             }
-        }
-        drop(full_rx);
-        drop(free_tx);
-        let err = reader.join().unwrap_or_else(|_| {
-            Some(Error::Other(format!(
-                "run --until: the reader of `{spec}` stopped unexpectedly"
-            )))
-        });
-        // A source ended by us (first failure, limit) may report a closed pipe: not an error.
-        if ended == Stopped::EndOfStream {
-            read_error = err;
-        }
-        let prog = row.progression.as_mut().expect("a progressive row");
-        prog.stopped = ended;
-    });
+            if failed && !opts.keep_going {
+                ended = Stopped::FirstFailure;
+                return true;
+            }
+            if at_limit {
+                ended = Stopped::Until;
+                return true;
+            }
+            false
+        },
+    );
+    // A source ended by us (first failure, limit) is not asked for its error.
+    let read_error = err.filter(|_| ended == Stopped::EndOfStream);
+    row.progression.as_mut().expect("a progressive row").stopped = ended;
     if words == 0 {
         return Err(read_error
             .unwrap_or_else(|| Error::invalid("run --until", format!("`{spec}` gave no words"))));

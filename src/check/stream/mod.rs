@@ -23,6 +23,7 @@
 
 pub mod api;
 pub mod bitcount;
+pub mod drive;
 pub mod frequency;
 pub mod rank;
 pub mod weight;
