@@ -169,8 +169,33 @@ impl Profile {
         }
     }
 
-    /// Build its checks.
+    /// Build its checks. In a profile that includes others, a check *covered* by another
+    /// of the list ([`covers`]: the same test at least as large) is left out — `default`
+    /// holds brief's 2^35-byte stream inside its own 2^37-byte one and standard's checks
+    /// inside deep's larger ones, so it does not run them twice.
     pub fn build_checks(&self) -> Result<Vec<Box<dyn Check>>> {
+        let checks = self.build_all()?;
+        if self.include.is_empty() {
+            return Ok(checks);
+        }
+        let keep: Vec<bool> = (0..checks.len())
+            .map(|i| {
+                !checks.iter().enumerate().any(|(j, c)| {
+                    j != i
+                        && covers(c.as_ref(), checks[i].as_ref())
+                        && !covers(checks[i].as_ref(), c.as_ref())
+                })
+            })
+            .collect();
+        Ok(checks
+            .into_iter()
+            .zip(keep)
+            .filter_map(|(c, k)| k.then_some(c))
+            .collect())
+    }
+
+    /// Every check as listed.
+    fn build_all(&self) -> Result<Vec<Box<dyn Check>>> {
         self.checks
             .iter()
             .map(|c| {
@@ -190,6 +215,45 @@ impl Profile {
             })
             .collect()
     }
+}
+
+/// The parameters of a check that set its sample size: a stronger profile may raise them.
+/// Every other parameter (bits s, r, d, t, k, l, bit, the sampler, the view) names *which*
+/// test it is.
+pub const SIZE_PARAMS: &[&str] = &["n", "N", "bits", "budget", "dims", "bytes"];
+
+/// A size parameter of recorded parameters as a number (absent: 1, as `N` defaults to one
+/// replication; a value that is not a number: `None`).
+fn size_of(params: &BTreeMap<String, serde_json::Value>, key: &str) -> Option<u128> {
+    match params.get(key) {
+        None => Some(1),
+        Some(serde_json::Value::Number(n)) => n.as_u64().map(u128::from),
+        Some(serde_json::Value::String(s)) => crate::spec::parse_number(s, key).ok(),
+        Some(_) => None,
+    }
+}
+
+/// Whether `strong` is the check `weak` at least at its sample size: the same id, the same
+/// recorded parameters apart from the sizes ([`SIZE_PARAMS`]), and every size at least as
+/// large — so whatever `weak` finds, `strong` looks for with at least as many words.
+pub fn covers(strong: &dyn Check, weak: &dyn Check) -> bool {
+    if strong.id() != weak.id() {
+        return false;
+    }
+    let (s, w) = (strong.params(), weak.params());
+    let shape = |p: &BTreeMap<String, serde_json::Value>| {
+        p.iter()
+            .filter(|(k, _)| !SIZE_PARAMS.contains(&k.as_str()))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect::<Vec<_>>()
+    };
+    shape(&s) == shape(&w)
+        && SIZE_PARAMS
+            .iter()
+            .all(|k| match (size_of(&s, k), size_of(&w, k)) {
+                (Some(a), Some(b)) => a >= b,
+                _ => false,
+            })
 }
 
 /// The run seed when neither the command line nor the profile gives one (TestU01's
@@ -258,5 +322,28 @@ mod tests {
             assert!(inner.iter().all(|c| outer.contains(c)), "{name}");
             assert!(outer.len() > inner.len(), "{name}");
         }
+    }
+
+    #[test]
+    fn an_included_check_covered_by_a_larger_one_runs_once() {
+        let built = Profile::built_in("default")
+            .unwrap()
+            .build_checks()
+            .unwrap();
+        let sizes = |id: &str| -> Vec<String> {
+            built
+                .iter()
+                .filter(|c| c.id() == id)
+                .map(|c| {
+                    let p = c.params();
+                    p.get("bytes").or(p.get("n")).unwrap().to_string()
+                })
+                .collect()
+        };
+        assert_eq!(sizes("stream-battery"), [(1u64 << 37).to_string()]);
+        assert_eq!(sizes("hwd"), [(1u64 << 30).to_string()]);
+        // A profile without includes keeps every check as listed.
+        let deep = Profile::built_in("deep").unwrap();
+        assert_eq!(deep.build_checks().unwrap().len(), deep.checks.len());
     }
 }
