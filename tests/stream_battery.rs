@@ -111,3 +111,68 @@ fn calibration_table() {
     }
     assert_rates(&ps);
 }
+
+#[test]
+fn the_single_accumulator_checks_pass_good_words_and_fail_known_bad_ones() {
+    for spec in ["pcg32", "xoshiro256++"] {
+        for check in ["bit-count:n=2^20", "weight-tuples:n=2^20"] {
+            let o = run(spec, 9, check);
+            assert_eq!(o.verdict, Verdict::Pass, "{spec} {check}: {o:?}");
+            assert_eq!(o.samples, 1 << 20, "{spec} {check}");
+        }
+    }
+    // The xorshift engines' weights depend on the words before (DC6 finds them at once).
+    for spec in ["xorshift32", "xorshift64"] {
+        let o = run(spec, 9, "weight-tuples:n=2^20");
+        assert_eq!(o.verdict, Verdict::Fail, "{spec}: {o:?}");
+    }
+    // RANDU's lowest bit is always 1: its packed low bits are all ones.
+    let o = run("fold=1@randu", 9, "bit-count:n=2^16");
+    assert_eq!(o.verdict, Verdict::Fail, "{o:?}");
+    let e = rngharness::check::build(
+        "bit-count",
+        &rngharness::check::CheckParams::parse("bit-count:n=100")
+            .unwrap()
+            .1,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.contains("bit-count: n") && e.contains("2^14"), "{e}");
+}
+
+/// The p-values of `seeds` seeds of PCG32 through `check`.
+fn pvalues(check: &str, seeds: u64) -> Vec<f64> {
+    (0..seeds)
+        .map(|s| run("pcg32", 2000 + s, check).p_value.unwrap().p())
+        .collect()
+}
+
+#[test]
+#[ignore = "calibration table of bit-count and weight-tuples: 300 seeds at 2^20 words"]
+fn single_accumulator_calibration_table() {
+    for check in ["bit-count:n=2^20", "weight-tuples:n=2^20"] {
+        let ps = pvalues(check, 300);
+        let mut sorted = ps.clone();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len() as f64;
+        let d = sorted
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (p - i as f64 / n).max((i + 1) as f64 / n - p))
+            .fold(0.0, f64::max);
+        // weight-tuples is one chi-square (uniform p: D below the 1e-3 critical value);
+        // bit-count's p is a Šidák minimum over scales capped at ½, so it is judged by its
+        // rates (its D reflects the cap, not a miscalibration).
+        let rates: Vec<f64> = [0.01, 0.05, 0.1]
+            .iter()
+            .map(|&a| ps.iter().filter(|&&p| p <= a).count() as f64 / n)
+            .collect();
+        println!(
+            "{check}, PCG32, 300 seeds: KS D = {d:.4} (1e-3 critical ≈ {:.4}), \
+             P(p ≤ 0.01 / 0.05 / 0.1) = {rates:.3?}",
+            1.95 / n.sqrt()
+        );
+        assert_rates(&ps);
+    }
+}

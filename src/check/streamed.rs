@@ -27,6 +27,12 @@
 //! thread), ≈ 1 GB/s of a 64-bit built-in on two cores. Not additive (its looks are over one
 //! stream): a sharded run runs it whole in one shard.
 //!
+//! The module also gives two of the battery's accumulators a fixed-size check of their own
+//! (`bit-count`, as PractRand's `BCFN`; `weight-tuples`, as its `DC6`), for a profile or a
+//! `--check` that wants that one statistic over `n` words: the accumulator's law and regime
+//! are its module's ([`super::stream::bitcount`], [`super::stream::weight`]), judged once at
+//! the end, so its false-alarm rate is the bands'.
+//!
 //! **Words**: full-range words of 8, 16, 32 or 64 bits (a generator that never gives 0, as
 //! xorshift, counts as full-range); others (31-bit MINSTD, 32-bit RANDU's odd words are full
 //! range, MINSTD's are not) are skipped with the reason and a view that makes them readable.
@@ -45,21 +51,141 @@ use std::collections::BTreeMap;
 pub const FIRST_LOOK: u64 = 1 << 25;
 
 /// The checks of this module.
-pub const CATALOG: &[CheckInfo] = &[CheckInfo {
-    id: "stream-battery",
-    description: "the streaming battery (low-bit GF(2) ranks, Hamming-weight tuples, top and \
+pub const CATALOG: &[CheckInfo] = &[
+    CheckInfo {
+        id: "bit-count",
+        description: "ones in blocks of 2^4 … 2^20 words against Binomial(N, ½) at five scales \
+                      (PractRand's BCFN idea): drift or too-regular counts over long stretches",
+        params: "n=N (words; default 2^26, at least 2^14)",
+        build: |p| boxed(OneAccumulator::from_params(p, Single::BitCount)),
+        scene: LONG_STREAM,
+    },
+    CheckInfo {
+        id: "weight-tuples",
+        description: "Hamming-weight classes of disjoint triples of words, chi-square over 125 \
+                      cells (PractRand's DC6 idea): a word's weight telling of the next ones'",
+        params: "n=N (words; default 2^26, at least 2^16)",
+        build: |p| boxed(OneAccumulator::from_params(p, Single::WeightTuples)),
+        scene: LONG_STREAM,
+    },
+    CheckInfo {
+        id: "stream-battery",
+        description: "the streaming battery (low-bit GF(2) ranks, Hamming-weight tuples, top and \
                   low-byte frequencies, block bit counts) over one stream of `bytes` bytes, \
                   looked at doubling lengths, stopping at the first failure",
-    params: "bytes=B (bytes read; default 2^30, at least 2^25)",
-    build: |p| boxed(StreamBattery::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "long-stream battery not tied to a scene requirement (in the brief, default and \
-             full profiles)",
-        ),
+        params: "bytes=B (bytes read; default 2^30, at least 2^25)",
+        build: |p| boxed(StreamBattery::from_params(p)),
+        scene: LONG_STREAM,
     },
-}];
+];
+
+/// The scene role of this module's checks.
+const LONG_STREAM: SceneRole = SceneRole::Skipped {
+    rank: 2,
+    reason: SkipReason::Always(
+        "long-stream test not tied to a scene requirement (in the brief, default and full \
+         profiles)",
+    ),
+};
+
+/// Which accumulator a [`OneAccumulator`] check runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Single {
+    /// [`stream::bitcount::BitCount`].
+    BitCount,
+    /// [`stream::weight::WeightTuples`].
+    WeightTuples,
+}
+
+/// One accumulator of the battery over `n` words, judged once at the end.
+#[derive(Debug, Clone)]
+pub struct OneAccumulator {
+    /// Which.
+    pub which: Single,
+    /// Words.
+    pub n: u64,
+}
+
+impl OneAccumulator {
+    /// From `n=…`.
+    pub fn from_params(p: &CheckParams, which: Single) -> Result<Self> {
+        let id = Self::id_of(which);
+        let least: u64 = match which {
+            Single::BitCount => 1 << 14,
+            Single::WeightTuples => 1 << 16,
+        };
+        let n = p.u64_or("n", 1 << 26)?;
+        p.finish()?;
+        if !(least..=1 << 44).contains(&n) {
+            return Err(Error::invalid(
+                format!("{id}: n"),
+                format!(
+                    "must be in 2^{}..=2^44 words, got {n}",
+                    least.trailing_zeros()
+                ),
+            ));
+        }
+        Ok(OneAccumulator { which, n })
+    }
+
+    fn id_of(which: Single) -> &'static str {
+        match which {
+            Single::BitCount => "bit-count",
+            Single::WeightTuples => "weight-tuples",
+        }
+    }
+
+    fn make(&self, bits: u32) -> Box<dyn Accumulator> {
+        match self.which {
+            Single::BitCount => Box::new(stream::bitcount::BitCount::new(bits)),
+            Single::WeightTuples => Box::new(stream::weight::WeightTuples::new(bits)),
+        }
+    }
+}
+
+impl Check for OneAccumulator {
+    fn id(&self) -> &'static str {
+        Self::id_of(self.which)
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        BTreeMap::from([("n".to_string(), self.n.into())])
+    }
+
+    fn words_needed(&self) -> u64 {
+        self.n
+    }
+
+    fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
+        if let Err(why) = word_bytes(&*input.generator) {
+            return Ok(Outcome::skipped(why));
+        }
+        let mut accs = vec![self.make(input.generator.bits())];
+        let mut read = 0u64;
+        let (err, _) = stream::drive::drive(
+            &mut *input.generator,
+            Some(self.n),
+            false,
+            &mut accs,
+            |_, fed| {
+                read += fed.got as u64;
+                false
+            },
+        );
+        if let Some(e) = err {
+            return Err(e);
+        }
+        if read < self.n {
+            return Ok(Outcome::not_run(
+                format!("the source ended after {read} of {} words", self.n),
+                read,
+            ));
+        }
+        let mut o = accs[0].evaluate(&input.bands);
+        o.samples = read;
+        Ok(o)
+    }
+}
 
 /// The check: the battery over `bytes` bytes.
 #[derive(Debug, Clone)]
