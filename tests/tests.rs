@@ -13,6 +13,7 @@ mod chi2;
 mod cli;
 mod common;
 mod compare;
+mod dft;
 mod examples;
 mod exits;
 mod families;

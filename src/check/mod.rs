@@ -18,6 +18,7 @@ pub mod chi_square;
 pub mod classic;
 pub mod collision;
 pub mod cycle;
+pub mod dft;
 pub mod hwd;
 pub mod interstream;
 pub mod ks;

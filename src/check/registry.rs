@@ -7,7 +7,7 @@
 use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
 use super::{
-    autocorrelation, birthday64, chi_square, classic, collision, cycle, hwd, interstream, ks,
+    autocorrelation, birthday64, chi_square, classic, collision, cycle, dft, hwd, interstream, ks,
     lattice, linear, period, runs, sampler, serial, streamed, weight_distribution,
 };
 use crate::{Error, Result};
@@ -28,6 +28,7 @@ const FAMILIES: &[&[CheckInfo]] = &[
     runs::CATALOG,
     autocorrelation::CATALOG,
     weight_distribution::CATALOG,
+    dft::CATALOG,
     streamed::CATALOG,
     interstream::CATALOG,
     sampler::CATALOG,
