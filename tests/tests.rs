@@ -16,6 +16,7 @@ mod compare;
 mod examples;
 mod exits;
 mod families;
+mod family_walks;
 mod fuzz;
 mod gating;
 mod generators;

@@ -214,6 +214,13 @@ impl Bits {
         })
     }
 
+    /// True when keys are the word's integer bits (a power-of-two map), false for the bits
+    /// of the quotient u = x/m: the key of integer bits keeps its r low bits zero, so its
+    /// value is `key >> r`, of w − r bits.
+    pub fn integer_bits(&self) -> bool {
+        matches!(self.kind, Kind::Shift { .. })
+    }
+
     /// The s-bit value of one word: the top s bits of its key.
     #[inline]
     pub fn pick(&self, x: u64) -> u64 {

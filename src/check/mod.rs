@@ -25,12 +25,14 @@ pub mod lattice;
 pub mod linear;
 pub mod params;
 pub mod period;
+pub mod random_walk;
 pub mod registry;
 pub mod runs;
 pub mod sampler;
 pub mod second_level;
 pub mod serial;
 pub mod stream;
+pub mod sum_collector;
 pub mod viewed;
 pub mod weight_distribution;
 

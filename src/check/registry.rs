@@ -8,7 +8,8 @@ use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
 use super::{
     autocorrelation, birthday64, chi_square, classic, collision, cycle, hwd, interstream, ks,
-    lattice, linear, period, runs, sampler, serial, weight_distribution,
+    lattice, linear, period, random_walk, runs, sampler, serial, sum_collector,
+    weight_distribution,
 };
 use crate::{Error, Result};
 
@@ -28,6 +29,8 @@ const FAMILIES: &[&[CheckInfo]] = &[
     runs::CATALOG,
     autocorrelation::CATALOG,
     weight_distribution::CATALOG,
+    random_walk::CATALOG,
+    sum_collector::CATALOG,
     interstream::CATALOG,
     sampler::CATALOG,
 ];
