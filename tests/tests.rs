@@ -9,6 +9,7 @@ mod birthday64;
 mod calibration;
 mod calibration_families;
 mod calibration_tails;
+mod calibration_walks;
 mod chi2;
 mod cli;
 mod common;

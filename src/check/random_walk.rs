@@ -33,15 +33,30 @@
 //! each statistic's counts are exactly multinomial and X² is asymptotically χ² with
 //! (cells − 1) degrees of freedom: the usual chi-square regime, every pooled cell expecting
 //! ≥ 5; n ≥ 1000 walks is required. The five X² are dependent; Holm's bound holds whatever
-//! their dependence, so the combined p is conservative (P(p ≤ α) ≤ α). Calibrated in
-//! `tests/calibration_walks.rs` over 300 seeds of PCG32, xoshiro256++ and MT19937:
-//! each statistic's p-values KS p ≥ 0.0 (see the table below), the combined rates ≤ α.
+//! their dependence, so P(p ≤ α) ≤ α for the combined p; the five are nearly independent,
+//! so the bound is close to exact rather than conservative. Calibrated in
+//! `tests/calibration_walks.rs` (release, `--ignored`) over 300 seeds each of PCG32 (the
+//! defaults; a `low=1` view at 2^14 walks), xoshiro256++ (L = 10000, s = 15 at 2^12 walks;
+//! L = 100 at the least n, 1000 walks) and MT19937 (BigCrush's L = 50, s = 5, r = 20): the KS
+//! p of each statistic's p-values 0.022 … 0.944 (25 values), the rates of the combined
+//! min(p, 1 − p) ≤ α/2 0.003–0.020 / 0.043–0.083 / 0.080–0.127 at α = 0.01 / 0.05 / 0.1
+//! (none beyond binomial noise at 1e-3; the largest, 25 of 300 at α = 0.05 for the L = 50
+//! row, has an upper binomial tail of 0.009).
 //!
 //! **Sharding**: walks are fixed blocks of ⌈L/s⌉ words, so the counts are sums over walks and
 //! shards' tallies add up exactly. Cost: a few operations per bit (≈ 1 ns a step in release).
 //! The streaming form ([`accumulator`]) walks L = 1024 steps over all the bits of each word.
 //!
-//! **What it catches** (measured, `tests/family_walks.rs`): see the module's tests.
+//! **What it catches** (default bands; `run SPEC --check random-walk:…` at the default seed,
+//! asserted in `tests/family_walks.rs`): the short-period low bits of power-of-two LCGs —
+//! RANDU's bits 9 … 0 (`r=21`, bit 0 stuck at 1) and its `low=1` view at 2^14 walks,
+//! p ≈ 10^−11473154 (every walk's H and M beyond the pooled upper tail); ANSI C's bits
+//! 10 … 1 (`r=20`) 10^−3270 by J, its alternating `low=1` bit 10^−6987620 by R; RANDU's
+//! bits 22 … 13 (`r=8`) 10^−54 at 2^14 walks, by H (ANSI C at `r=12` only SUSPECT, 10^−5.5
+//! at 2^16). A top bit with P(1) = ½ + 1/64 (a control in the tests): H, p ≈ 10^−14 at 2^14
+//! walks. The full words of RANDU, ANSI C, MINSTD, xorshift32, LFib(607, 273) and MT19937,
+//! and xorshift128+ at s = 64, pass at 2^16 – 2^18 walks: a walk sees bits that lean or
+//! repeat, not the lattice or GF(2) structure those fail on elsewhere.
 //!
 //! References: P. L'Ecuyer and R. Simard, TestU01 user's guide, `swalk_RandomWalk1` (BigCrush
 //! runs it at L = 50, 1000 and 10000 with s = 5, 10, 15); W. Feller, *An Introduction to

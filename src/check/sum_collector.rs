@@ -32,7 +32,13 @@
 //! smaller, so no cell is a difference of numbers near 1: relative error ≲ 10^−13 per cell
 //! (checked against exact rationals, `fixtures/scripts/walk_laws.py`). Samples are
 //! independent, the counts exactly multinomial and X² asymptotically χ² with (cells − 1)
-//! degrees of freedom, every pooled cell expecting ≥ 5; n ≥ 1000 samples is required. The
+//! degrees of freedom, every pooled cell expecting ≥ 5; n ≥ 1000 samples is required.
+//! Calibrated in `tests/calibration_walks.rs` (release, `--ignored`) over 300 seeds each:
+//! PCG32 at the defaults and on a `low=8` view (2 bytes a uniform), xoshiro256++ at g = 5/2
+//! and at g = 16 with the least n, MT19937 at g = 1, MINSTD at r = 4 (bits of the quotient):
+//! KS of the p-values p = 0.062 … 0.802, rates of min(p, 1 − p) ≤ α/2 0.000–0.020 /
+//! 0.033–0.077 / 0.083–0.143 at α = 0.01 / 0.05 / 0.1 (the largest, PCG32 at the defaults,
+//! 43 of 300 at α = 0.1, has an upper binomial tail of 0.01: within noise at 1e-3). The
 //! law is that of continuous uniforms: keys of V ≥ B integer bits differ from it only by
 //! the variance of their grid (4^−V ≤ 1/(4096·n) of 1/12, far below the noise); keys of the quotient u = x/m
 //! (MINSTD) have a mean within 1/(2m) of ½ and need 2^(w−r) ≥ 64·√n values
@@ -46,7 +52,14 @@
 //! progress in its state (so a restored checkpoint goes on exactly) and drops it on `absorb`,
 //! one sample per shard.
 //!
-//! **What it catches** (measured, `tests/family_walks.rs`): see the tests.
+//! **What it catches** (default bands; `run SPEC --check sum-collector:…` at the default seed,
+//! asserted in `tests/family_walks.rs`): the low bits of power-of-two LCGs — RANDU's bits
+//! 6 … 0 (`r=24`, bit 0 stuck at 1, three words to a uniform) p ≈ 10^−98426 at 2^18 samples;
+//! ANSI C's bits 10 … 0 (`r=20`) 10^−17705 and its `low=8` view 10^−22364; RANDU's bits
+//! 18 … 0 (`r=12`, one word a uniform) 10^−261, its bits 22 … 0 (`r=8`) 10^−90 at 2^21. A
+//! top bit with P(1) = ½ + 1/64 (the tests' control: the mean of u up by 1/128) at 2^16. The
+//! full words of RANDU, ANSI C, MINSTD, xorshift32, LFib(607, 273) and MT19937 pass at 2^21
+//! samples.
 //!
 //! References: P. L'Ecuyer and R. Simard, TestU01 user's guide, `svaria_SumCollector`
 //! (BigCrush runs it with g = 10 and n = 5·10^8); G. Ugrin-Šparac, "On a Sum Collector
