@@ -44,7 +44,10 @@
 //! row, has an upper binomial tail of 0.009).
 //!
 //! **Sharding**: walks are fixed blocks of ⌈L/s⌉ words, so the counts are sums over walks and
-//! shards' tallies add up exactly. Cost: a few operations per bit (≈ 1 ns a step in release).
+//! shards' tallies add up exactly. Cost: a few operations and branches per bit; measured in
+//! release on this shared 2-core machine (load ≈ 12), 2^18 walks of the defaults (2.6·10^8
+//! steps, PCG32) took 2.3 s where a `frequency` count of 2^24 words took 0.20 s: a step costs
+//! about 0.7 of a counted word.
 //! The streaming form ([`accumulator`]) walks L = 1024 steps over all the bits of each word.
 //!
 //! **What it catches** (default bands; `run SPEC --check random-walk:…` at the default seed,

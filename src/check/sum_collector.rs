@@ -45,7 +45,9 @@
 //! ([`super::bits::continuous_values`]; skipped otherwise).
 //!
 //! **Cost**: an addition and a comparison per word; ≈ (2g + ⅔)·n words (E N = 2g + ⅔ for
-//! large g). Not additive: a sample does not start on a fixed word (runs of variable
+//! large g): 2^22 samples (8.7·10^7 PCG32 words) took 1.3 s in release on this shared 2-core
+//! machine (load ≈ 12), where a `frequency` count of 2^24 words took 0.20 s — about 1.2 times
+//! a counted word. Not additive: a sample does not start on a fixed word (runs of variable
 //! length, like `runs`), and blocks of samples cut at fixed words would drop one sample per
 //! block — a size-biased one, a bias that grows with n/block against a noise of √n. A sharded
 //! run runs it whole in one shard. The streaming form ([`accumulator`]) keeps the sample in
