@@ -7,6 +7,7 @@ mod battery_uniformity;
 mod bench_scenes;
 mod birthday64;
 mod calibration;
+mod calibration_checks;
 mod calibration_families;
 mod calibration_tails;
 mod chi2;
