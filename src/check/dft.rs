@@ -24,7 +24,8 @@
 //! theorem over the N blocks (each block's band sums have all moments; the skewness of Y_b is
 //! ≈ 2/√(N·w), so N·w ≥ 10^4 is required: with the defaults, 2^10 blocks of w ≈ 64).
 //! Both tails are judged (too flat a spectrum is as suspect as peaks). Calibrated in
-//! `tests/dft.rs`.
+//! `tests/dft.rs` (300 seeds per row: PCG32, xoshiro256++, PCG32 at B = 64, MT19937 at s = 31,
+//! PCG32 at B = 2: KS p of the p-values 0.25, 0.29, 0.70, 0.77, 0.20).
 //!
 //! Why not NIST SP 800-22's DFT test: it counts ordinates below a threshold as if they were
 //! independent, and its variance had to be corrected twice after publication (Kim, Umeno and
