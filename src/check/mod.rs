@@ -18,6 +18,8 @@ pub mod chi_square;
 pub mod classic;
 pub mod collision;
 pub mod cycle;
+pub mod fpf;
+pub mod gap16;
 pub mod hwd;
 pub mod interstream;
 pub mod ks;

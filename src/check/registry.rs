@@ -7,8 +7,8 @@
 use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
 use super::{
-    autocorrelation, birthday64, chi_square, classic, collision, cycle, hwd, interstream, ks,
-    lattice, linear, period, runs, sampler, serial, weight_distribution,
+    autocorrelation, birthday64, chi_square, classic, collision, cycle, fpf, gap16, hwd,
+    interstream, ks, lattice, linear, period, runs, sampler, serial, weight_distribution,
 };
 use crate::{Error, Result};
 
@@ -28,6 +28,8 @@ const FAMILIES: &[&[CheckInfo]] = &[
     runs::CATALOG,
     autocorrelation::CATALOG,
     weight_distribution::CATALOG,
+    gap16::CATALOG,
+    fpf::CATALOG,
     interstream::CATALOG,
     sampler::CATALOG,
 ];
