@@ -5,7 +5,10 @@
 //! `gap16` also checks the mean of X² − df over the seeds: its gaps are dependent (module
 //! docs), and with (pooled cells − 1) degrees of freedom X² averaged one less than its df
 //! (−0.96 ± 0.19 and −1.05 ± 0.19 over 2000 seeds); with (cells − 2) the mean must be 0 within
-//! 4 standard errors (false-alarm rate 6e-5 per row).
+//! 4 standard errors (false-alarm rate 6e-5 per row). The rows use log cells (`fine=2`) at
+//! s = 8: with `fine=10` at s = 8 each exact cell's variance exceeds the multinomial's by a
+//! relative O(2^−s) and X² averaged df + 3.3 ± 1.0 (module docs); at s = 16 that is 256
+//! times smaller, and the s = 16 row keeps the default cells.
 //!
 //! The default versions run a few seconds; the full ones (`#[ignore]`: `cargo test --release
 //! --test tests calibration_gapfpf -- --ignored --nocapture`) run ≥ 300 seeds per row and
@@ -60,7 +63,12 @@ fn gap16_and_fpf_are_calibrated() {
         ],
         300,
     );
-    assert_chi2_mean("pcg32", "gap16:n=2^18,block=2^12,s=8", 2000);
+}
+
+#[test]
+#[ignore = "gap16's X² − df averaged over 2000 seeds (a few minutes in release): cargo test --release --test tests calibration_gapfpf -- --ignored --nocapture"]
+fn gap16_has_cells_minus_two_degrees_of_freedom() {
+    assert_chi2_mean("pcg32", "gap16:n=2^18,block=2^12,s=8,fine=2", 2000);
     assert_chi2_mean("xoshiro256++", "gap16:n=2^18,block=2^16,s=8,fine=2", 2000);
     assert_chi2_mean("mt19937", "gap16:n=2^23", 300);
 }

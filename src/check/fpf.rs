@@ -24,8 +24,11 @@
 //! non-power-of-two modulus are u's bits, uniform to within 1/m per value. A selection with
 //! fewer than m + 1 bits, or fewer than two pooled cells, is *skipped* as not applicable.
 //!
-//! **Calibration** (measured, release): p-values of good generators over ≥ 300 seeds in
-//! `tests/calibration_gapfpf.rs`.
+//! **Calibration** (measured, release): p-values of good generators over 300 seeds
+//! (`tests/calibration_gapfpf.rs`; KS p, then the rates of min(p, 1 − p) ≤ α/2 at
+//! α = 0.01 / 0.05 / 0.1): PCG32 at the defaults (2^24 words) 0.249 (0.010 / 0.053 / 0.097),
+//! xoshiro256++ 0.113 (0.007 / 0.043 / 0.097), MT19937 with `m=4,r=8` 0.579 (0.010 / 0.047
+//! / 0.093), a `low=12` view of PCG32 at 2^20 words 0.668 (0.003 / 0.043 / 0.097).
 //!
 //! **Sharding**: each word is a unit, so the counts add up exactly across shards. Cost per
 //! word: a leading-zero count, a shift and an increment in a table of E·2^m + 1 counts

@@ -45,7 +45,17 @@
 //! counts is (nearly) fixed, that of the sum of a block's gaps — Σ_v (last_v − first_v), which
 //! fluctuates by O(2^s) per value where independent gaps would by O(2^s·√(gaps per value)).
 //! With df = pooled cells − 2 the mean is 0.04 ± 0.19 and −0.05 ± 0.19 and the KS test of
-//! the p-values gives p = 0.22 and 0.19 (2000 seeds).
+//! the p-values gives p = 0.22 and 0.19 (2000 seeds); over 300 seeds of MT19937 at the
+//! default cells and s = 16 the mean is 0.40 ± 2.55. Exact cells add a smaller effect: each
+//! one's variance exceeds the multinomial's by a relative O(2^−s) (how many values have age
+//! g fluctuates too), so at s = 8 with `fine=10` (≈ 1000 cells) X² averaged df + 3.3 ± 1.0
+//! over 2000 seeds (0.07 of its standard deviation); at s = 16 it is 256 times smaller.
+//! P-values of good generators over 300 seeds (`tests/calibration_gapfpf.rs`; KS p, then the
+//! rates of min(p, 1 − p) ≤ α/2 at α = 0.01 / 0.05 / 0.1), 2^24 words unless stated: PCG32
+//! 0.057 (0.007 / 0.027 / 0.073), xoshiro256++ 0.487 (0.017 / 0.053 / 0.113), MT19937's low
+//! 16 bits (`r=16`) 0.367 (0.017 / 0.050 / 0.093), PCG32 with `fine=2` 0.498 (0.003 / 0.053
+//! / 0.103), xoshiro256++ with `fine=16` (65 551 cells) 0.045 (0.007 / 0.040 / 0.093), a
+//! `low=8` view of PCG32 at 2^20 words 0.759 (0.000 / 0.050 / 0.110).
 //!
 //! **Sharding**: gaps are counted within blocks (a block's table of last positions starts
 //! empty), so the counts are sums over blocks and shards' tallies add up exactly. The gaps
