@@ -32,7 +32,9 @@
 //!
 //! **Sharding**: each word is a unit, so the counts add up exactly across shards. Cost per
 //! word: a leading-zero count, a shift and an increment in a table of E·2^m + 1 counts
-//! (64 KiB at the defaults; `benches/gapfpf.rs` measures it against raw generation).
+//! (64 KiB at the defaults): `benches/gapfpf.rs`, on this 2-core machine under the load of
+//! other builds, measured the whole check at 3.2 (PCG32) and 2.7 (xoshiro256++) times raw
+//! generation, ≈ 10 ns a word for the streaming form alone, inflated by that load.
 //!
 //! **What it catches** (measured with seed 1, default bands; the asserted ones in
 //! `tests/family_gapfpf.rs`): the low bits of power-of-two LCGs brought to the front —

@@ -61,8 +61,10 @@
 //! empty), so the counts are sums over blocks and shards' tallies add up exactly. The gaps
 //! across a block boundary are lost: ≈ 2^s words a block (6 % at the defaults) give no gap.
 //! Cost per word: a table read and write in a table of 2^s positions (256 KiB) and an
-//! increment: ≈ 5 ns a word with PCG32's generation (2^28 words in 1.5 s of CPU, release, on
-//! this shared 2-core machine; `benches/gapfpf.rs` measures it against raw generation).
+//! increment: ≈ 5 ns a word with PCG32's generation on a quiet machine (2^28 words in 1.5 s of
+//! CPU, release); `benches/gapfpf.rs`, on this 2-core machine under the load of other
+//! builds, measured the whole check at 4.2 (PCG32) and 5.0 (xoshiro256++) times raw
+//! generation, 21–23 ns a word for the streaming form alone, all inflated by that load.
 //!
 //! **What it catches** (measured with seed 1, default bands; the asserted ones in
 //! `tests/family_gapfpf.rs`): a short period of the selected bits — the low 16 bits of
