@@ -45,7 +45,8 @@
 //! counts is (nearly) fixed, that of the sum of a block's gaps — Σ_v (last_v − first_v), which
 //! fluctuates by O(2^s) per value where independent gaps would by O(2^s·√(gaps per value)).
 //! With df = pooled cells − 2 the mean is 0.04 ± 0.19 and −0.05 ± 0.19 and the KS test of
-//! the p-values gives p = 0.22 and 0.19 (2000 seeds); over 300 seeds of MT19937 at the
+//! the p-values gives p = 0.22 and 0.19 (2000 seeds; the ignored test's own seeds: 0.22 ±
+//! 0.20 for PCG32, 0.21 ± 0.19 for xoshiro256++); over 300 seeds of MT19937 at the
 //! default cells and s = 16 the mean is 0.40 ± 2.55. Exact cells add a smaller effect: each
 //! one's variance exceeds the multinomial's by a relative O(2^−s) (how many values have age
 //! g fluctuates too), so at s = 8 with `fine=10` (≈ 1000 cells) X² averaged df + 3.3 ± 1.0
