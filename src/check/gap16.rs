@@ -11,9 +11,10 @@
 //! bits dropped, [`Bits::field`], so any lane of the word can be chosen) of successive words
 //! are read in blocks of B words (default 2^20). In a block, each word whose value already
 //! occurred in the block gives the gap g ≥ 1 since that value's previous occurrence in the
-//! block; first occurrences give none. Gaps are counted on a log scale: g = 1, 2, 3 one cell
-//! each, then four cells per octave, [2^e + j·2^(e−2), 2^e + (j+1)·2^(e−2)) for e ≥ 2,
-//! j = 0 … 3 ([`cell_of`], [`cell_lo`]). The counts of all blocks are summed, adjacent cells
+//! block; first occurrences give none. Each gap g < 2^F (`fine=F`, default 10) has a cell of
+//! its own — a lag-specific dependence shows in one cell — and longer gaps are counted on a
+//! log scale, four cells per octave, [2^e + j·2^(e−2), 2^e + (j+1)·2^(e−2)) for e ≥ F,
+//! j = 0 … 3 ([`Cells::of`], [`Cells::lo`]). The counts of all blocks are summed, adjacent cells
 //! pooled until each expects ≥ 5 ([`crate::stats::chi2::pool_cells`]), and Pearson's X²
 //! compares them with their expectations scaled to the gaps counted.
 //!
@@ -28,10 +29,11 @@
 //! distributed block vectors. *Dependence*: within a block the gaps are not independent —
 //! each is geometric, but consecutive occurrences of one value tile the block (a value's
 //! gaps sum to its span), and every word is exactly one value's occurrence. The counts are
-//! therefore not multinomial, and X² against χ² with (cells − 1) degrees of freedom is the
-//! asymptotic treatment PractRand's style of test uses, not a theorem: it is *calibrated*
-//! here instead (`tests/calibration_gapfpf.rs`, p-values of good generators over ≥ 200
-//! seeds; see **Calibration**). The p-value keeps both tails
+//! therefore not multinomial: X² against χ² with (cells − 1) degrees of freedom, the
+//! asymptotic treatment of PractRand's style of test, averages one too many (**Calibration**).
+//! The check uses (pooled cells − 2) degrees of freedom — the total and the sum of a block's
+//! gaps are both nearly fixed — an approximation *calibrated* rather than proved
+//! (`tests/calibration_gapfpf.rs`, good generators over ≥ 300 seeds). The p-value keeps both tails
 //! ([`super::chi_square::pearson_pvalue`]).
 //!
 //! **Regime**: B ≥ 16·2^s (so that a value recurs ≥ 16 times a block and the block's edge
