@@ -19,6 +19,8 @@ pub mod classic;
 pub mod collision;
 pub mod cycle;
 pub mod dft;
+pub mod fpf;
+pub mod gap16;
 pub mod hwd;
 pub mod interstream;
 pub mod ks;

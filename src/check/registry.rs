@@ -7,9 +7,9 @@
 use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
 use super::{
-    autocorrelation, birthday64, chi_square, classic, collision, cycle, dft, hwd, interstream, ks,
-    lattice, linear, period, random_walk, runs, sampler, serial, streamed, sum_collector,
-    weight_distribution,
+    autocorrelation, birthday64, chi_square, classic, collision, cycle, dft, fpf, gap16, hwd,
+    interstream, ks, lattice, linear, period, random_walk, runs, sampler, serial, streamed,
+    sum_collector, weight_distribution,
 };
 use crate::{Error, Result};
 
@@ -31,6 +31,8 @@ const FAMILIES: &[&[CheckInfo]] = &[
     weight_distribution::CATALOG,
     random_walk::CATALOG,
     sum_collector::CATALOG,
+    gap16::CATALOG,
+    fpf::CATALOG,
     dft::CATALOG,
     streamed::CATALOG,
     interstream::CATALOG,
