@@ -37,6 +37,15 @@ pub fn drive(
     accs: &mut [Box<dyn Accumulator>],
     mut after: impl FnMut(&[Box<dyn Accumulator>], Fed) -> bool,
 ) -> (Option<Error>, bool) {
+    // The accumulators get two threads of their own: inside a run's worker pool, a nested
+    // parallel loop waits behind whatever checks the pool's other workers are running (a
+    // profile's stream check ran at half speed beside forty others), so its blocks are fed
+    // on a pool that only it uses. No pool (one thread) when asked for serial feeding.
+    let pool = if parallel {
+        rayon::ThreadPoolBuilder::new().num_threads(2).build().ok()
+    } else {
+        None
+    };
     let (full_tx, full_rx) = mpsc::sync_channel::<(Vec<u64>, usize, bool)>(4);
     let (free_tx, free_rx) = mpsc::channel::<Vec<u64>>();
     for _ in 0..4 {
@@ -63,8 +72,8 @@ pub fn drive(
         let mut stopped = false;
         while let Ok((buf, got, short)) = full_rx.recv() {
             let block = &buf[..got];
-            if parallel {
-                accs.par_iter_mut().for_each(|a| a.feed(block));
+            if let Some(pool) = &pool {
+                pool.install(|| accs.par_iter_mut().for_each(|a| a.feed(block)));
             } else {
                 accs.iter_mut().for_each(|a| a.feed(block));
             }
