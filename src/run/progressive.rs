@@ -52,26 +52,8 @@ pub struct Start<'a> {
 /// 16, 32 or 64 bits (the lowest value may be missing, as 0 is from xorshift); an error
 /// naming the source otherwise.
 pub fn word_bytes(spec: &str, g: &dyn Generator) -> Result<u32> {
-    let bits = g.bits();
-    let full = if bits >= 64 {
-        u64::MAX
-    } else {
-        (1u64 << bits) - 1
-    };
-    // A generator that never gives 0 (xorshift) misses one value of 2^bits: its bytes are
-    // still a byte stream, as PractRand reads them.
-    let (lo, hi) = g.range();
-    if matches!(bits, 8 | 16 | 32 | 64) && lo <= 1 && hi == full {
-        return Ok(bits / 8);
-    }
-    Err(Error::invalid(
-        "run --until",
-        format!(
-            "`{spec}` gives {bits}-bit words in [{lo}, {hi}]; a progressive run reads whole \
-             bytes, so it needs full-range words of 8, 16, 32 or 64 bits — view the source \
-             through one, e.g. `low=16@{spec}` or `high=16@{spec}`"
-        ),
-    ))
+    crate::check::streamed::word_bytes(g)
+        .map_err(|why| Error::invalid("run --until", format!("`{spec}`: {why}")))
 }
 
 /// Run the streaming battery on one opened source; its report row. `base` is the report of
