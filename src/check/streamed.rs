@@ -157,7 +157,7 @@ impl Check for OneAccumulator {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        if let Err(why) = word_bytes(&*input.generator) {
+        if let Err(why) = word_bytes(&*input.generator, &input.spec.canonical()) {
             return Ok(Outcome::skipped(why));
         }
         let mut accs = vec![self.make(input.generator.bits())];
@@ -210,7 +210,7 @@ impl StreamBattery {
 }
 
 /// The bytes per word of a generator the battery can read, or the reason it cannot.
-pub fn word_bytes(g: &dyn Generator) -> std::result::Result<u32, String> {
+pub fn word_bytes(g: &dyn Generator, spec: &str) -> std::result::Result<u32, String> {
     let bits = g.bits();
     let full = if bits >= 64 {
         u64::MAX
@@ -223,8 +223,8 @@ pub fn word_bytes(g: &dyn Generator) -> std::result::Result<u32, String> {
     }
     Err(format!(
         "the streaming battery reads whole bytes: it needs full-range words of 8, 16, 32 or 64 \
-         bits, not {bits}-bit words in [{lo}, {hi}] (view the source through `high=16@…` or \
-         `low=16@…` to test them)"
+         bits, not {bits}-bit words in [{lo}, {hi}] (view the source through one to test them, \
+         e.g. `low=16@{spec}` or `high=16@{spec}`)"
     ))
 }
 
@@ -273,7 +273,7 @@ impl Check for StreamBattery {
     }
 
     fn run(&self, input: &mut CheckInput<'_>) -> Result<Outcome> {
-        let wb = match word_bytes(&*input.generator) {
+        let wb = match word_bytes(&*input.generator, &input.spec.canonical()) {
             Ok(b) => b as u64,
             Err(why) => return Ok(Outcome::skipped(why)),
         };

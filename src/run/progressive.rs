@@ -52,7 +52,7 @@ pub struct Start<'a> {
 /// 16, 32 or 64 bits (the lowest value may be missing, as 0 is from xorshift); an error
 /// naming the source otherwise.
 pub fn word_bytes(spec: &str, g: &dyn Generator) -> Result<u32> {
-    crate::check::streamed::word_bytes(g)
+    crate::check::streamed::word_bytes(g, spec)
         .map_err(|why| Error::invalid("run --until", format!("`{spec}`: {why}")))
 }
 
