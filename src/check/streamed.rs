@@ -34,8 +34,8 @@
 //! the end, so its false-alarm rate is the bands'.
 //!
 //! **Words**: full-range words of 8, 16, 32 or 64 bits (a generator that never gives 0, as
-//! xorshift, counts as full-range); others (31-bit MINSTD, 32-bit RANDU's odd words are full
-//! range, MINSTD's are not) are skipped with the reason and a view that makes them readable.
+//! xorshift, counts as full-range); others (the 31-bit words of MINSTD and RANDU) are skipped
+//! with the reason and a view that makes them readable.
 
 use super::api::{Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::params::CheckParams;

@@ -2,7 +2,7 @@
 //! of [`BLOCK`] words ahead (four in flight) while the accumulators consume the block before
 //! on the worker pool, so generation and testing overlap on two cores. Both users of the
 //! streaming battery drive it this way — a progressive run ([`crate::run::progressive`]) and
-//! the fixed-size `stream-battery` check ([`super::super::streamed`]) — and decide between
+//! the fixed-size `stream-battery` check ([`crate::check::streamed`]) — and decide between
 //! blocks, in [`drive`]'s callback, whether a checkpoint is due and whether to go on.
 //!
 //! Memory: four blocks (2 MiB) beside the accumulators' counts, whatever the length read.
