@@ -162,9 +162,12 @@ fn furnace_and_sky_converge_at_the_monte_carlo_rate() {
             let z = c.bias_z.expect("a standard error");
             assert!(z.abs() <= BIAS_Z, "{what}: bias z = {z}");
         }
-        // Cosine importance sampling is more efficient than uniform for every generator
-        // (sky: variance ratio 24.4 at equal cost; furnace with roulette: 5 against 2; at
-        // fixed depth cosine has zero variance, i.e. infinite efficiency).
+        // Cosine importance sampling has the smaller error at equal samples for every
+        // generator (sky: variance ratio 24.4; furnace with roulette: 5 against 2; at fixed
+        // depth cosine has zero variance). Compared at equal n through the RMSE, which the
+        // fixed seeds make deterministic — the time-weighted efficiency is a benchmark
+        // figure, and a loaded machine's timing noise once reversed it here.
+        let last_rmse = |c: &rngharness::bench::ConfigResult| c.points.last().unwrap().rmse;
         for g in &r.configs {
             let find = |st: &str| {
                 r.configs
@@ -172,22 +175,17 @@ fn furnace_and_sky_converge_at_the_monte_carlo_rate() {
                     .find(|c| c.generator == g.generator && c.strategy == st)
                     .unwrap()
             };
-            if g.strategy == "uniform" {
-                let cos = find("cosine");
-                match cos.efficiency {
-                    None => assert!(cos.zero_variance),
-                    Some(e) => assert!(e > g.efficiency.unwrap(), "{}", g.generator),
+            for (uniform, cosine) in [("uniform", "cosine"), ("uniform-rr", "cosine-rr")] {
+                if g.strategy == uniform {
+                    let cos = find(cosine);
+                    assert!(
+                        cos.zero_variance || last_rmse(cos) < last_rmse(g),
+                        "{}: {cosine} RMSE {} vs {uniform} {}",
+                        g.generator,
+                        last_rmse(cos),
+                        last_rmse(g)
+                    );
                 }
-            }
-            if g.strategy == "uniform-rr" {
-                let cos = find("cosine-rr");
-                assert!(
-                    cos.efficiency.unwrap() > g.efficiency.unwrap(),
-                    "{}: {:?} vs {:?}",
-                    g.generator,
-                    cos.efficiency,
-                    g.efficiency
-                );
             }
         }
     }
