@@ -222,6 +222,15 @@ pub enum SkipReason {
 pub const CLASSICAL_TEST: &str =
     "classical test not tied to a scene requirement (run `--profile standard` for it)";
 
+/// The scene role of the classical families that only the long profiles hold: never planned
+/// for a scene, listed as skipped with one reason.
+pub const IN_LONG_PROFILES: SceneRole = SceneRole::Skipped {
+    rank: 2,
+    reason: SkipReason::Always(
+        "classical test not tied to a scene requirement (in the brief, default and full profiles)",
+    ),
+};
+
 /// The skip reason of the tests of GF(2) structure.
 pub const GF2_STRUCTURE: &str = "GF(2) structure of the bits does not bias floating-point \
                                  estimators at this scale (in `--profile deep`)";

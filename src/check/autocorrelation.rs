@@ -32,9 +32,7 @@
 //! A. Menezes, P. van Oorschot and S. Vanstone, *Handbook of Applied Cryptography* (1996),
 //! §5.4.4 (the autocorrelation test); Z. Šidák, *J. Amer. Statist. Assoc.* 62 (1967).
 
-use super::api::{
-    Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed, count_then_judge,
-};
+use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use crate::generator::draw::stream_words;
@@ -54,12 +52,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
              default 32), r=R (leading bits dropped; default 0), s=S (bits per word; default \
              the usable width)",
     build: |p| boxed(AutocorrelationCheck::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// Words per block.

@@ -51,9 +51,7 @@
 //! ("floating point frequency"); D. E. Knuth, *The Art of Computer Programming* vol. 2, 3rd
 //! ed. (1997), §3.3.2 A (the frequency test).
 
-use super::api::{
-    Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed, count_then_judge,
-};
+use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::Bits;
 use super::params::CheckParams;
 use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
@@ -75,12 +73,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
              e=E (exponents with their own cells, 1..=63; default min(32, bits left − m)), r=R \
              (leading bits dropped; default 0)",
     build: |p| boxed(FpfCheck::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// The largest m.

@@ -91,9 +91,7 @@
 //! *ASIACRYPT '98* (the same gaps summed as logarithms, where the dependence between gaps
 //! changes the variance by a computed factor).
 
-use super::api::{
-    Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed, count_then_judge,
-};
+use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
@@ -116,12 +114,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
              (leading bits dropped; default 0), fine=F (gaps below 2^F a cell each, 2..=16; \
              default 10)",
     build: |p| boxed(Gap16Check::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// The largest value width.

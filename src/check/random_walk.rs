@@ -67,9 +67,7 @@
 //! I. Vattulainen et al., *Comput. Phys. Commun.* 86 (1995) 209; S. Holm, *Scand. J. Statist.*
 //! 6 (1979) 65.
 
-use super::api::{
-    Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed, count_then_judge,
-};
+use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
 use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
@@ -91,12 +89,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
              default 1000), s=S (bits per word; default 10, or the usable bits when fewer), \
              r=R (leading bits dropped; default 0)",
     build: |p| boxed(WalkCheck::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// The largest walk length.

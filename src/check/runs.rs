@@ -37,7 +37,7 @@
 //! References: D. E. Knuth, *The Art of Computer Programming* vol. 2, 3rd ed. (1997), §3.3.2 G;
 //! P. L'Ecuyer and R. Simard, TestU01 user's guide, `sknuth_Run`.
 
-use super::api::{Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::bits::{Bits, KeyStream};
 use super::params::CheckParams;
 use crate::generator::BATCH;
@@ -53,12 +53,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
     params: "n=N (runs; default 2^20, at least 1000), r=R (leading bits dropped; default 0), \
              down=1 (runs down; default 0)",
     build: |p| boxed(RunsCheck::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// Length cells: 1 … `CELLS − 1` and ≥ `CELLS`.

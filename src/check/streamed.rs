@@ -58,7 +58,7 @@ pub const CATALOG: &[CheckInfo] = &[
                       (PractRand's BCFN idea): drift or too-regular counts over long stretches",
         params: "n=N (words; default 2^26, at least 2^14)",
         build: |p| boxed(OneAccumulator::from_params(p, Single::BitCount)),
-        scene: LONG_STREAM,
+        scene: INSIDE_STREAM_BATTERY,
     },
     CheckInfo {
         id: "weight-tuples",
@@ -66,7 +66,7 @@ pub const CATALOG: &[CheckInfo] = &[
                       cells (PractRand's DC6 idea): a word's weight telling of the next ones'",
         params: "n=N (words; default 2^26, at least 2^16)",
         build: |p| boxed(OneAccumulator::from_params(p, Single::WeightTuples)),
-        scene: LONG_STREAM,
+        scene: INSIDE_STREAM_BATTERY,
     },
     CheckInfo {
         id: "stream-battery",
@@ -85,6 +85,15 @@ const LONG_STREAM: SceneRole = SceneRole::Skipped {
     reason: SkipReason::Always(
         "long-stream test not tied to a scene requirement (in the brief, default and full \
          profiles)",
+    ),
+};
+
+/// The scene role of the single-accumulator checks, which no profile lists on their own.
+const INSIDE_STREAM_BATTERY: SceneRole = SceneRole::Skipped {
+    rank: 2,
+    reason: SkipReason::Always(
+        "long-stream test not tied to a scene requirement (run within `stream-battery` in the \
+         brief, default and full profiles)",
     ),
 };
 

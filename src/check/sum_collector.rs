@@ -69,7 +69,7 @@
 //! J. O. Irwin, *ibid.* 225 (the distribution of a sum of uniforms); G. Farin, *Curves and
 //! Surfaces for CAGD* (Bernstein form, de Casteljau's algorithm).
 
-use super::api::{Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
+use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::bits::{Bits, KeyStream, continuous_values};
 use super::params::CheckParams;
 use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
@@ -88,12 +88,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
     params: "n=N (samples; default 2^21, at least 1000), g=G, d=D (the threshold G/D, in \
              (0, 16]; default 10, 1), r=R (leading bits dropped; default 0)",
     build: |p| boxed(SumCheck::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// The least number of samples.

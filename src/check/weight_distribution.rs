@@ -39,9 +39,7 @@
 //! BigCrush, which runs it with k = 256, α = 0, β = 1/8 at several r); P. L'Ecuyer and
 //! R. Simard, *ACM Trans. Math. Softw.* 33(4) (2007), §6.
 
-use super::api::{
-    Check, CheckInfo, CheckInput, Counted, SceneRole, SkipReason, Split, boxed, count_then_judge,
-};
+use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::Bits;
 use super::params::CheckParams;
 use crate::generator::draw::stream_words;
@@ -61,12 +59,7 @@ pub const CATALOG: &[CheckInfo] = &[CheckInfo {
              default 256), a=A, b=B, d=D (the interval [A/D, B/D); default 0, 1, 8), r=R \
              (leading bits dropped; default 0)",
     build: |p| boxed(WeightCheck::from_params(p)),
-    scene: SceneRole::Skipped {
-        rank: 2,
-        reason: SkipReason::Always(
-            "classical test not tied to a scene requirement (in the brief, default and full profiles)",
-        ),
-    },
+    scene: super::api::IN_LONG_PROFILES,
 }];
 
 /// The largest group size k.
