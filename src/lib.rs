@@ -33,6 +33,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod cpu;
 pub mod error;
 pub mod generator;
 pub mod lattice;

@@ -376,33 +376,43 @@ impl Grid {
     }
 
     /// The probability of every cell (row-major: a index major) and which cells have pdf 0.
-    pub fn probabilities(&self, pdf: &dyn Fn(&Point) -> f64) -> (Vec<f64>, Vec<bool>) {
+    pub fn probabilities(&self, pdf: &(dyn Fn(&Point) -> f64 + Sync)) -> (Vec<f64>, Vec<bool>) {
         let (probs, zero, _) = self.probabilities_with_error(pdf);
         (probs, zero)
     }
 
     /// [`Grid::probabilities`] and the sum of the cells' integration error estimates
     /// ([`adaptive_simpson_err`]): an estimate of the error of ∫pdf summed over the cells.
+    /// The rows are integrated in parallel (each cell on its own, as before) and the errors
+    /// summed in row-major order afterwards, so every figure is the serial loop's, bit for bit.
     pub fn probabilities_with_error(
         &self,
-        pdf: &dyn Fn(&Point) -> f64,
+        pdf: &(dyn Fn(&Point) -> f64 + Sync),
     ) -> (Vec<f64>, Vec<bool>, f64) {
+        use rayon::prelude::*;
+        let rows: Vec<Vec<(f64, bool, f64)>> = (0..self.na())
+            .into_par_iter()
+            .map(|i| {
+                (0..self.nb)
+                    .map(|k| {
+                        rect_probability(
+                            pdf,
+                            &self.domain,
+                            (self.a_edges[i], self.a_edges[i + 1]),
+                            (k as f64 / self.nb as f64, (k + 1) as f64 / self.nb as f64),
+                            CELL_TOLERANCE,
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
         let mut probs = Vec::with_capacity(self.na() * self.nb);
         let mut zero = Vec::with_capacity(self.na() * self.nb);
         let mut error = 0.0;
-        for i in 0..self.na() {
-            for k in 0..self.nb {
-                let (p, z, e) = rect_probability(
-                    pdf,
-                    &self.domain,
-                    (self.a_edges[i], self.a_edges[i + 1]),
-                    (k as f64 / self.nb as f64, (k + 1) as f64 / self.nb as f64),
-                    CELL_TOLERANCE,
-                );
-                probs.push(p);
-                zero.push(z || p == 0.0);
-                error += e;
-            }
+        for (p, z, e) in rows.into_iter().flatten() {
+            probs.push(p);
+            zero.push(z || p == 0.0);
+            error += e;
         }
         (probs, zero, error)
     }
@@ -437,15 +447,31 @@ impl Grid {
         counts: &mut [u32],
         az: &mut Vec<f64>,
     ) -> (u64, Option<Point>) {
+        crate::cpu::vectorized(CountLoop {
+            grid: self,
+            pts,
+            counts,
+            az,
+        })
+    }
+
+    /// [`Grid::count_batch`]'s loop.
+    #[inline(always)]
+    fn count_loop(
+        grid: &Grid,
+        pts: &[Point],
+        counts: &mut [u32],
+        az: &mut Vec<f64>,
+    ) -> (u64, Option<Point>) {
         let mut outside = 0u64;
         let mut first = None;
-        if self.domain.azimuthal() {
+        if grid.domain.azimuthal() {
             az.clear();
             az.resize(pts.len(), 0.0);
             super::domain::azimuth_fractions(pts, az);
             for (p, &b) in pts.iter().zip(az.iter()) {
-                match self.domain.chart_given_azimuth(p, b) {
-                    Some(ab) => counts[self.cell_of_chart(ab)] += 1,
+                match grid.domain.chart_given_azimuth(p, b) {
+                    Some(ab) => counts[grid.cell_of_chart(ab)] += 1,
                     None => {
                         outside += 1;
                         first.get_or_insert(*p);
@@ -455,8 +481,8 @@ impl Grid {
         } else {
             az.clear();
             for p in pts {
-                match self.domain.chart(p) {
-                    Some(ab) => counts[self.cell_of_chart(ab)] += 1,
+                match grid.domain.chart(p) {
+                    Some(ab) => counts[grid.cell_of_chart(ab)] += 1,
                     None => {
                         outside += 1;
                         first.get_or_insert(*p);
@@ -487,6 +513,22 @@ impl Grid {
         let i = c.clamp(1, na) - 1;
         let k = ((b * self.nb as f64) as usize).min(self.nb - 1);
         i * self.nb + k
+    }
+}
+
+/// [`Grid::count_batch`]'s loop, compiled for the CPU ([`crate::cpu::vectorized`]).
+struct CountLoop<'a> {
+    grid: &'a Grid,
+    pts: &'a [Point],
+    counts: &'a mut [u32],
+    az: &'a mut Vec<f64>,
+}
+
+impl pulp::WithSimd for CountLoop<'_> {
+    type Output = (u64, Option<Point>);
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        Grid::count_loop(self.grid, self.pts, self.counts, self.az)
     }
 }
 
@@ -619,22 +661,28 @@ const NORMALIZATION_STRIPS: usize = 16;
 /// over [`NORMALIZATION_STRIPS`] strips in a, each to [`NORMALIZATION_QUADRATURE`] /
 /// strips, so the requested total accuracy is 1e-12; the returned estimate is the sum of the
 /// strips' ([`adaptive_simpson_err`]), below 3e-11 for every built-in pdf and ≈ 1e-14 for a
-/// smooth user pdf. Costs about as much as a few grid cells.
-pub fn normalization(pdf: &dyn Fn(&Point) -> f64, domain: &Domain) -> (f64, f64) {
+/// smooth user pdf. Costs about as much as a few grid cells. The strips are integrated in
+/// parallel and summed in order afterwards (the serial loop's figures, bit for bit).
+pub fn normalization(pdf: &(dyn Fn(&Point) -> f64 + Sync), domain: &Domain) -> (f64, f64) {
+    use rayon::prelude::*;
     let k = NORMALIZATION_STRIPS;
     let tol = NORMALIZATION_QUADRATURE / k as f64;
-    (0..k)
+    let strips: Vec<(f64, f64)> = (0..k)
+        .into_par_iter()
         .map(|i| {
             let a = (i as f64 / k as f64, (i + 1) as f64 / k as f64);
             let (v, _, e) = rect_probability(pdf, domain, a, (0.0, 1.0), tol);
             (v, e)
         })
+        .collect();
+    strips
+        .into_iter()
         .fold((0.0, 0.0), |(v, e), (dv, de)| (v + dv, e + de))
 }
 
 /// The chi-square test of a filled histogram against the pdf; the pdf's normalization is
 /// judged on [`normalization`].
-pub fn chi2_test(hist: &Histogram, pdf: &dyn Fn(&Point) -> f64) -> Result<Chi2Result> {
+pub fn chi2_test(hist: &Histogram, pdf: &(dyn Fn(&Point) -> f64 + Sync)) -> Result<Chi2Result> {
     let (probs, zero) = hist.grid.probabilities(pdf);
     let norm = normalization(pdf, &hist.grid.domain);
     chi2_test_checked(hist, &probs, &zero, Some(norm))
@@ -737,4 +785,57 @@ pub fn chi2_test_checked(
     let p = chi2::pvalue(df as f64, x)?;
     let min_e = pe.iter().copied().fold(f64::INFINITY, f64::min);
     Ok(base(Some(x), p, po.len(), min_e))
+}
+
+#[cfg(test)]
+mod wide_tests {
+    use super::*;
+
+    /// [`Grid::count_batch`] through `crate::cpu::vectorized` and its loop compiled for the
+    /// baseline target give the same counts, azimuths and outside points, on a hemisphere
+    /// (azimuthal chart) and on the square.
+    #[test]
+    fn wide_cell_counts_match_the_baseline() {
+        let hemi = |p: &Point| {
+            if p[2] >= 0.0 {
+                p[2] / std::f64::consts::PI
+            } else {
+                0.0
+            }
+        };
+        let square = |_: &Point| 1.0;
+        let cases: [(&dyn Fn(&Point) -> f64, Domain); 2] =
+            [(&hemi, Domain::hemisphere()), (&square, Domain::Square)];
+        for (pdf, domain) in cases {
+            let grid = Grid::new(pdf, domain, 17, 23).expect("a grid");
+            let pts: Vec<Point> = (0..20_000)
+                .map(|i| {
+                    let a = (i as f64 * 0.618_033_988_749_895).fract();
+                    let b = (i as f64 * 0.414_213_562_373_095).fract();
+                    match domain {
+                        Domain::Square => [a, b, 0.0],
+                        _ => {
+                            let z = 2.0 * a - 0.1;
+                            let r = (1.0 - z * z).max(0.0).sqrt();
+                            let phi = std::f64::consts::TAU * b;
+                            [r * phi.cos(), r * phi.sin(), z]
+                        }
+                    }
+                })
+                .collect();
+            let cells = grid.na() * grid.nb;
+            let (mut ca, mut cb) = (vec![0u32; cells], vec![0u32; cells]);
+            let (mut aa, mut ab) = (Vec::new(), Vec::new());
+            let wide = grid.count_batch(&pts, &mut ca, &mut aa);
+            let base = Grid::count_loop(&grid, &pts, &mut cb, &mut ab);
+            assert_eq!(ca, cb);
+            assert_eq!(wide.0, base.0);
+            assert_eq!(
+                wide.1.map(|p| p.map(f64::to_bits)),
+                base.1.map(|p| p.map(f64::to_bits))
+            );
+            let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
+            assert_eq!(bits(&aa), bits(&ab));
+        }
+    }
 }

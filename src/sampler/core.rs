@@ -127,36 +127,19 @@ pub trait Sampler: Send + Sync {
     /// Warp a batch: `u` holds `out.len()` consecutive groups of [`Sampler::dimension`]
     /// uniforms.
     fn sample_batch(&self, u: &[f64], out: &mut [Point]) {
-        let d = self.dimension();
-        for (o, chunk) in out.iter_mut().zip(u.chunks_exact(d)) {
-            *o = self.sample(chunk);
-        }
+        crate::cpu::vectorized(SampleLoop { s: self, u, out });
     }
 
     /// The PIT values of a batch written in place: `cols[i][k]` = marginal i of point k,
     /// given each point's azimuth fraction `az[k]` when known ([`Sampler::pit_given_azimuth`];
     /// `None`: [`Sampler::pit`]). One dynamic call per batch, the per-point methods inlined.
     fn pit_into(&self, pts: &[Point], az: Option<&[f64]>, cols: &mut [&mut [f64]]) {
-        let m = cols.len();
-        let mut buf = [0.0f64; 8];
-        match az {
-            Some(az) => {
-                for (k, (p, &a)) in pts.iter().zip(az).enumerate() {
-                    self.pit_given_azimuth(p, a, &mut buf[..m]);
-                    for (c, &v) in cols.iter_mut().zip(&buf[..m]) {
-                        c[k] = v;
-                    }
-                }
-            }
-            None => {
-                for (k, p) in pts.iter().enumerate() {
-                    self.pit(p, &mut buf[..m]);
-                    for (c, &v) in cols.iter_mut().zip(&buf[..m]) {
-                        c[k] = v;
-                    }
-                }
-            }
-        }
+        crate::cpu::vectorized(PitLoop {
+            s: self,
+            pts,
+            az,
+            cols,
+        });
     }
 
     /// The PIT values of a batch: `cols[i][k]` gets marginal i of point k (each column is
@@ -173,8 +156,138 @@ pub trait Sampler: Send + Sync {
     }
 }
 
+/// [`Sampler::sample_batch`]'s loop, compiled for the CPU ([`crate::cpu::vectorized`]).
+struct SampleLoop<'a, T: ?Sized> {
+    s: &'a T,
+    u: &'a [f64],
+    out: &'a mut [Point],
+}
+
+impl<T: Sampler + ?Sized> pulp::WithSimd for SampleLoop<'_, T> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        sample_loop(self.s, self.u, self.out)
+    }
+}
+
+/// [`Sampler::sample_batch`]'s loop.
+#[inline(always)]
+fn sample_loop<T: Sampler + ?Sized>(s: &T, u: &[f64], out: &mut [Point]) {
+    let d = s.dimension();
+    for (o, chunk) in out.iter_mut().zip(u.chunks_exact(d)) {
+        *o = s.sample(chunk);
+    }
+}
+
+/// [`Sampler::pit_into`]'s loop, compiled for the CPU ([`crate::cpu::vectorized`]).
+struct PitLoop<'a, 'b, T: ?Sized> {
+    s: &'a T,
+    pts: &'a [Point],
+    az: Option<&'a [f64]>,
+    cols: &'a mut [&'b mut [f64]],
+}
+
+impl<T: Sampler + ?Sized> pulp::WithSimd for PitLoop<'_, '_, T> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        pit_loop(self.s, self.pts, self.az, self.cols)
+    }
+}
+
+/// [`Sampler::pit_into`]'s loop.
+#[inline(always)]
+fn pit_loop<T: Sampler + ?Sized>(
+    s: &T,
+    pts: &[Point],
+    az: Option<&[f64]>,
+    cols: &mut [&mut [f64]],
+) {
+    let m = cols.len();
+    let mut buf = [0.0f64; 8];
+    match az {
+        Some(az) => {
+            for (k, (p, &a)) in pts.iter().zip(az).enumerate() {
+                s.pit_given_azimuth(p, a, &mut buf[..m]);
+                for (c, &v) in cols.iter_mut().zip(&buf[..m]) {
+                    c[k] = v;
+                }
+            }
+        }
+        None => {
+            for (k, p) in pts.iter().enumerate() {
+                s.pit(p, &mut buf[..m]);
+                for (c, &v) in cols.iter_mut().zip(&buf[..m]) {
+                    c[k] = v;
+                }
+            }
+        }
+    }
+}
+
 impl std::fmt::Debug for dyn Sampler {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "Sampler({})", self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Uniforms in [0, 1) from SplitMix64, with the edges 0 and 1 − 2^−53 first.
+    fn uniforms(n: usize) -> Vec<f64> {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut u = vec![0.0, 1.0 - f64::EPSILON / 2.0, 0.5, 0.25];
+        while u.len() < n {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            u.push(((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64);
+        }
+        u
+    }
+
+    /// The batch methods run their loops through `crate::cpu::vectorized` (AVX2 and FMA
+    /// where the CPU has them); called directly from here the same loops are compiled for
+    /// the baseline target. Every built-in's points and PIT values agree bit for bit.
+    #[test]
+    fn wide_batches_match_the_baseline_bit_for_bit() {
+        for info in crate::sampler::registry::SAMPLERS {
+            let s = crate::sampler::build(info.name).expect("a built-in builds");
+            let d = s.dimension().max(1);
+            let n = 3001;
+            let u = uniforms(n * d);
+            let (mut wide, mut base) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+            s.sample_batch(&u, &mut wide);
+            sample_loop(s.as_ref(), &u, &mut base);
+            let bits =
+                |p: &[Point]| -> Vec<u64> { p.iter().flat_map(|q| q.map(f64::to_bits)).collect() };
+            assert_eq!(bits(&wide), bits(&base), "{}: points", info.name);
+            let m = s.marginals().len();
+            if m == 0 {
+                continue;
+            }
+            let az: Vec<f64> = wide
+                .iter()
+                .map(super::super::domain::azimuth_fraction)
+                .collect();
+            for known in [None, Some(&az[..])] {
+                let mut a = vec![vec![0.0; n]; m];
+                let mut b = vec![vec![0.0; n]; m];
+                {
+                    let mut sa: Vec<&mut [f64]> = a.iter_mut().map(|c| &mut c[..]).collect();
+                    s.pit_into(&wide, known, &mut sa);
+                    let mut sb: Vec<&mut [f64]> = b.iter_mut().map(|c| &mut c[..]).collect();
+                    pit_loop(s.as_ref(), &wide, known, &mut sb);
+                }
+                let flat = |c: &[Vec<f64>]| -> Vec<u64> {
+                    c.iter().flatten().map(|v| v.to_bits()).collect()
+                };
+                assert_eq!(flat(&a), flat(&b), "{}: PIT values", info.name);
+            }
+        }
     }
 }

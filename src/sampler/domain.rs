@@ -93,6 +93,26 @@ fn fraction_of_angle(phi: f64) -> f64 {
 /// branch-free pass ([`super::trig::atan2_regular`]), then the rare special points (on the
 /// axis, or not finite) redone through libm's atan2.
 pub fn azimuth_fractions(pts: &[Point], out: &mut [f64]) {
+    crate::cpu::vectorized(AzimuthLoop { pts, out });
+}
+
+/// [`azimuth_fractions`]' loops, compiled for the CPU ([`crate::cpu::vectorized`]).
+struct AzimuthLoop<'a> {
+    pts: &'a [Point],
+    out: &'a mut [f64],
+}
+
+impl pulp::WithSimd for AzimuthLoop<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        azimuth_loop(self.pts, self.out)
+    }
+}
+
+/// [`azimuth_fractions`]' loops.
+#[inline(always)]
+fn azimuth_loop(pts: &[Point], out: &mut [f64]) {
     use super::trig::{atan2_regular, atan2_special};
     for (o, p) in out.iter_mut().zip(pts) {
         *o = fraction_of_angle(atan2_regular(p[1], p[0]));
@@ -313,4 +333,36 @@ fn barycentric(a: Point, b: Point, c: Point, p: &Point) -> (f64, f64) {
     let n = cross(v0, v1);
     let nn = dot(n, n);
     (dot(cross(v2, v1), n) / nn, dot(cross(v0, v2), n) / nn)
+}
+
+#[cfg(test)]
+mod wide_tests {
+    use super::*;
+
+    /// [`azimuth_fractions`] runs its loops through `crate::cpu::vectorized`; called directly
+    /// here they are compiled for the baseline target: the same bits, special points included.
+    #[test]
+    fn wide_azimuths_match_the_baseline_bit_for_bit() {
+        let mut pts: Vec<Point> = (0..5000)
+            .map(|i| {
+                let t = i as f64 * 0.001_234_567;
+                let r = [1e-300, 1e-8, 0.3, 1.0][i % 4];
+                [r * (7.0 * t).cos(), r * (3.0 * t).sin(), t.cos()]
+            })
+            .collect();
+        pts.extend([
+            [0.0, 0.0, 1.0],
+            [-0.0, 0.0, 1.0],
+            [0.0, -0.0, -1.0],
+            [f64::NAN, 1.0, 0.0],
+            [f64::INFINITY, 1.0, 0.0],
+            [1.0, -1.0, 0.0],
+            [-1.0, 1e-320, 0.0],
+        ]);
+        let (mut wide, mut base) = (vec![0.0; pts.len()], vec![0.0; pts.len()]);
+        azimuth_fractions(&pts, &mut wide);
+        azimuth_loop(&pts, &mut base);
+        let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
+        assert_eq!(bits(&wide), bits(&base));
+    }
 }

@@ -241,6 +241,26 @@ fn bucket_of(v: f64) -> usize {
 pub fn count_buckets(col: &[f64], count: &mut [u32]) -> bool {
     let count = &mut count[..SORT_BUCKETS];
     // Counted and checked in one pass (a value outside [0, 1] or NaN only sets the flag).
+    crate::cpu::vectorized(BucketLoop { col, count })
+}
+
+/// [`count_buckets`]' loop, compiled for the CPU ([`crate::cpu::vectorized`]).
+struct BucketLoop<'a> {
+    col: &'a [f64],
+    count: &'a mut [u32],
+}
+
+impl pulp::WithSimd for BucketLoop<'_> {
+    type Output = bool;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+        bucket_loop(self.col, self.count)
+    }
+}
+
+/// [`count_buckets`]' loop.
+#[inline(always)]
+fn bucket_loop(col: &[f64], count: &mut [u32]) -> bool {
     let mut outside = false;
     for &v in col {
         outside |= !(0.0..=1.0).contains(&v);
@@ -400,5 +420,28 @@ fn plot_data(sorted: &[f64]) -> EcdfPlot {
     EcdfPlot {
         points,
         worst: (sorted[i], i as f64 / nf, (i + 1) as f64 / nf),
+    }
+}
+
+#[cfg(test)]
+mod wide_tests {
+    use super::*;
+
+    /// [`count_buckets`] through `crate::cpu::vectorized` and its loop compiled for the
+    /// baseline target count alike, outside values and NaN included.
+    #[test]
+    fn wide_bucket_counts_match_the_baseline() {
+        let mut v: Vec<f64> = (0..100_000)
+            .map(|i| ((i as f64) * 0.618_033_988_749_895).fract())
+            .collect();
+        v.extend([0.0, 1.0, -0.0, 1.0 - f64::EPSILON]);
+        let (mut a, mut b) = (vec![0u32; KS_BUCKETS], vec![0u32; KS_BUCKETS]);
+        assert!(!count_buckets(&v, &mut a));
+        assert!(!bucket_loop(&v, &mut b));
+        assert_eq!(a, b);
+        v.extend([f64::NAN, 1.5, -0.25]);
+        let (mut a, mut b) = (vec![0u32; KS_BUCKETS], vec![0u32; KS_BUCKETS]);
+        assert!(count_buckets(&v, &mut a) && bucket_loop(&v, &mut b));
+        assert_eq!(a, b);
     }
 }
