@@ -311,7 +311,8 @@ impl Battery {
     /// the seed and opens a stream, so do it before anything runs; finite streams are read
     /// from it, seedable generators get fresh instances per check. `after` is called with
     /// the report so far after each check (for partial reports; with parallel checks, the
-    /// finished ones in plan order). An error that stops one check is recorded in its row and
+    /// finished ones in plan order; a seedable source's rows there carry no tallies, which
+    /// only the returned report needs). An error that stops one check is recorded in its row and
     /// the run goes on.
     pub fn run(
         &self,
@@ -338,8 +339,13 @@ impl Battery {
         };
         if seedable {
             let shares = opts.shard.map(|s| self.shares(shared.as_mut(), s.count));
-            let slots: Mutex<(Vec<Option<CheckReport>>, _)> =
-                Mutex::new((vec![None; self.checks.len()], after));
+            // The rows so far, and the same rows without their tallies (the counts an
+            // additive check's shard keeps for `merge`, up to megabytes): a partial report
+            // after each check is built from the light rows, so a tally is copied once, not
+            // once per later check.
+            type Slots<F> = (Vec<Option<CheckReport>>, Vec<Option<CheckReport>>, F);
+            let n = self.checks.len();
+            let slots: Mutex<Slots<_>> = Mutex::new((vec![None; n], vec![None; n], after));
             let one = |i: usize| {
                 let check = self.checks[i].as_ref();
                 let r = match (&shares, opts.shard) {
@@ -348,18 +354,21 @@ impl Battery {
                     }
                     _ => self.run_seeded(check, spec, seed, opts),
                 };
+                let mut light = r.clone();
+                light.outcome.tally = None;
                 let mut guard = slots.lock().unwrap_or_else(|e| e.into_inner());
                 guard.0[i] = Some(r);
+                guard.1[i] = Some(light);
                 let mut partial = report.clone();
-                partial.checks = guard.0.iter().flatten().cloned().collect();
-                (guard.1)(&partial);
+                partial.checks = guard.1.iter().flatten().cloned().collect();
+                (guard.2)(&partial);
             };
             if opts.parallel {
                 (0..self.checks.len()).into_par_iter().for_each(one);
             } else {
                 (0..self.checks.len()).for_each(one);
             }
-            let (done, _) = slots.into_inner().unwrap_or_else(|e| e.into_inner());
+            let (done, _, _) = slots.into_inner().unwrap_or_else(|e| e.into_inner());
             report.checks = done.into_iter().flatten().collect();
             return Ok(report);
         }

@@ -7,7 +7,7 @@
 //! document only — no partial reports and no side files, as for `--json -`; side files go
 //! beside a regular file only.
 
-use rngharness::report::json::{Destination, write_atomic};
+use rngharness::report::json::{Destination, write_atomic, write_atomic_unsynced};
 use rngharness::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -70,6 +70,13 @@ pub fn stdout(text: &str) -> Result<()> {
 /// Write a side file (CSV, SVG, PNG) atomically.
 pub fn file(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic(path, bytes)
+}
+
+/// Write a partial report atomically, without waiting for the disk
+/// ([`write_atomic_unsynced`]): it is rewritten after every check, and the final report is
+/// synced.
+pub fn partial_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_unsynced(path, bytes)
 }
 
 /// A name made safe for a file name: ASCII letters, digits, `-` and `.` kept (a leading `.`

@@ -260,7 +260,7 @@ impl Writer {
         state.latest = report.clone();
         match self.target.path() {
             Some(p) if self.regular && !state.done => {
-                output::file(p, self.envelope.wrap(report).to_json().as_bytes())
+                output::partial_file(p, self.envelope.wrap(report).to_json().as_bytes())
             }
             _ => Ok(()),
         }

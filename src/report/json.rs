@@ -75,20 +75,33 @@ impl Destination {
 /// the temporary file is removed and the file is untouched. A device or FIFO is opened for
 /// writing (a FIFO waits for its reader) and written once.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_to(path, bytes, true)
+}
+
+/// [`write_atomic`] without waiting for the disk (no `fsync`): for a partial report, rewritten
+/// after every finished check. A process that dies still leaves the last one whole (the
+/// rename is atomic for every reader), only a crash of the machine could lose it, and the
+/// final report is written with [`write_atomic`]. A `fsync` per check was 1–4 ms of waiting
+/// each, over a hundred times in a run of `standard`, paid again by every shard.
+pub fn write_atomic_unsynced(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_to(path, bytes, false)
+}
+
+fn write_to(path: &Path, bytes: &[u8], sync: bool) -> Result<()> {
     match Destination::of(path)? {
         Destination::InPlace(p) => std::fs::OpenOptions::new()
             .write(true)
             .open(&p)
             .and_then(|mut f| f.write_all(bytes).and_then(|_| f.flush()))
             .map_err(|e| Error::io(path.display().to_string(), e)),
-        Destination::Regular(p) => replace(&p, bytes),
+        Destination::Regular(p) => replace(&p, bytes, sync),
     }
 }
 
 /// Temporary files of this process, numbered so that two threads never share one.
 static TEMPORARIES: AtomicU64 = AtomicU64::new(0);
 
-fn replace(path: &Path, bytes: &[u8]) -> Result<()> {
+fn replace(path: &Path, bytes: &[u8], sync: bool) -> Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
     if let Some(d) = dir {
         std::fs::create_dir_all(d).map_err(|e| Error::io(d.display().to_string(), e))?;
@@ -105,11 +118,34 @@ fn replace(path: &Path, bytes: &[u8]) -> Result<()> {
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
-        f.sync_all()?;
+        if sync {
+            f.sync_all()?;
+        }
         std::fs::rename(&tmp, path)
     })();
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path.display().to_string(), e)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A partial report's write, unsynced, still replaces the file whole by a rename: the
+    /// new text is there, and no temporary file is left beside it.
+    #[test]
+    fn an_unsynced_write_replaces_the_file_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.json");
+        write_atomic(&path, b"{\"partial\": false}").unwrap();
+        write_atomic_unsynced(&path, b"{\"partial\": true}").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"{\"partial\": true}");
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("r.json")]);
+    }
 }

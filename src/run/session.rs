@@ -112,19 +112,26 @@ impl<'p> Session<'p> {
         for (source, shared) in plan.sources.iter().zip(self.opened) {
             let spec = &source.spec;
             observer.source(&spec.canonical());
-            let done = report.generators.clone();
-            let base = done.iter().map(|g| g.checks.len() as u64).sum::<u64>();
+            // A shard's counts go in its final report only: `merge` takes no partial report,
+            // and rewriting megabytes of counts after every check would cost a shard more
+            // than its checks. So the report so far is copied once per source without them
+            // (the battery's rows come without them too), not cloned whole after every check.
+            let head = {
+                let done = std::mem::take(&mut report.generators);
+                let mut head = report.clone();
+                head.generators = done.iter().map(without_tallies).collect();
+                report.generators = done;
+                head
+            };
+            let base = head
+                .generators
+                .iter()
+                .map(|g| g.checks.len() as u64)
+                .sum::<u64>();
             let after = |g: &GeneratorReport| {
                 observer.finished(base + g.checks.len() as u64);
-                let mut partial = report.clone();
-                partial.generators = done.clone();
-                partial.generators.push(g.clone());
-                // A shard's counts go in its final report only: `merge` takes no partial
-                // report, and rewriting megabytes of counts after every check would cost a
-                // shard more than its checks.
-                for c in partial.generators.iter_mut().flat_map(|g| &mut g.checks) {
-                    c.outcome.tally = None;
-                }
+                let mut partial = head.clone();
+                partial.generators.push(without_tallies(g));
                 policy::summarize(&mut partial);
                 observer.partial(&partial);
             };
@@ -162,4 +169,13 @@ impl<'p> Session<'p> {
         policy::finish(&mut report, plan);
         Ok(report)
     }
+}
+
+/// A copy of a generator's rows without their tallies, for a partial report.
+fn without_tallies(g: &GeneratorReport) -> GeneratorReport {
+    let mut g = g.clone();
+    for c in &mut g.checks {
+        c.outcome.tally = None;
+    }
+    g
 }
