@@ -33,6 +33,13 @@ pub struct BatteryOptions<'a> {
     pub parallel: bool,
     /// This run's share of a sharded run (`run --shard i/N`), if it is one.
     pub shard: Option<ShardMark>,
+    /// A sharded run's estimated load of each shard so far (nanoseconds of whole checks,
+    /// discards and jumps), carried from one source to the next: a source's whole checks
+    /// then even out what the sources before it left uneven, instead of each source tipping
+    /// the same way (`standard`'s three generators left one shard ≈ 0.15 s of checks ahead).
+    /// Every shard takes the sources in the same order, so every shard computes the same
+    /// assignment. `None`: each source balanced on its own.
+    pub shard_load: Option<&'a Mutex<Vec<u64>>>,
 }
 
 impl Default for BatteryOptions<'_> {
@@ -43,6 +50,7 @@ impl Default for BatteryOptions<'_> {
             replicate: 0,
             parallel: true,
             shard: None,
+            shard_load: None,
         }
     }
 }
@@ -110,9 +118,16 @@ impl Battery {
     /// the run seed, without drawing from it): an additive check is split by units in every
     /// shard; every other check goes whole to one shard, the checks taken by decreasing
     /// cost (words needed × [`Check::cost_per_word`]), each to the shard with the least cost
-    /// so far (ties to the lowest index; the words a shard discards to reach its shares count
-    /// as cost) — deterministic, so every shard computes the same assignment.
-    fn shares(&self, g: &mut dyn Generator, count: u32) -> Vec<Share> {
+    /// so far (ties to the lowest index; the words a shard discards to reach its shares and
+    /// its jumps count as cost; `carried`, the loads left by the run's earlier sources, is
+    /// where they start and is updated) — deterministic, so every shard computes the same
+    /// assignment.
+    fn shares(
+        &self,
+        g: &mut dyn Generator,
+        count: u32,
+        carried: Option<&Mutex<Vec<u64>>>,
+    ) -> Vec<Share> {
         let mut shares: Vec<Share> = self
             .checks
             .iter()
@@ -134,6 +149,12 @@ impl Battery {
         // generator that jumps only from `min_jump` words on (MT19937) discards shorter
         // distances, and they count the same way.
         let mut load = discard_load(g, &shares, count);
+        if let Some(c) = carried {
+            let c = c.lock().unwrap_or_else(|e| e.into_inner());
+            for (l, c) in load.iter_mut().zip(c.iter()) {
+                *l = l.saturating_add(*c);
+            }
+        }
         for i in whole {
             let (k, _) = load
                 .iter()
@@ -142,6 +163,9 @@ impl Battery {
                 .expect("at least one shard");
             load[k] = load[k].saturating_add(cost(i));
             shares[i] = Share::Whole(k as u32);
+        }
+        if let Some(c) = carried {
+            *c.lock().unwrap_or_else(|e| e.into_inner()) = load;
         }
         shares
     }
@@ -338,7 +362,9 @@ impl Battery {
             progression: None,
         };
         if seedable {
-            let shares = opts.shard.map(|s| self.shares(shared.as_mut(), s.count));
+            let shares = opts
+                .shard
+                .map(|s| self.shares(shared.as_mut(), s.count, opts.shard_load));
             // The rows so far, and the same rows without their tallies (the counts an
             // additive check's shard keeps for `merge`, up to megabytes): a partial report
             // after each check is built from the light rows, so a tally is copied once, not
@@ -436,7 +462,8 @@ impl Battery {
 
 /// Each shard's cost (≈ 2 ns a word) of the words it discards to reach its units of the
 /// split checks: every word before them where `g` cannot jump, the distances below its
-/// [`Generator::min_jump`] where it jumps only from there on, nothing where it jumps always.
+/// [`Generator::min_jump`] where it jumps only from there on, nothing where it jumps always;
+/// and for each jump from `min_jump` words on, the cost of discarding `min_jump` words.
 fn discard_load(g: &mut dyn Generator, shares: &[Share], count: u32) -> Vec<u64> {
     let mut load = vec![0u64; count as usize];
     let (jumps, min_jump) = (g.advance(0), g.min_jump());
@@ -446,7 +473,11 @@ fn discard_load(g: &mut dyn Generator, shares: &[Share], count: u32) -> Vec<u64>
                 let before = split.units.saturating_mul(k as u64) / count as u64;
                 let words = before.saturating_mul(split.words_per_unit);
                 if !jumps || words < min_jump {
-                    *l = l.saturating_add(words * 2);
+                    *l = l.saturating_add(words.saturating_mul(2));
+                } else if words > 0 {
+                    // A jump costs about what discarding `min_jump` words does (that is
+                    // where jumping starts to pay): MT19937's 7–11 ms, against 2^22 × 2 ns.
+                    *l = l.saturating_add(min_jump.saturating_mul(2));
                 }
             }
         }
@@ -469,13 +500,42 @@ mod tests {
     }
 
     /// MT19937 jumps only from 2^22 words on: a shard 500 000 words in discards them and is
-    /// charged for it; at 5·10^8 words in it jumps and is not; an LCG jumps every distance;
-    /// a generator without a jump always discards.
+    /// charged for it; at 5·10^8 words in it jumps, charged as 2^22 discarded words; an LCG
+    /// jumps every distance at no charge; a generator without a jump always discards.
     #[test]
     fn discarded_words_count_in_a_shards_load() {
         assert_eq!(load_of("mt19937", 1000), vec![0, 1_000_000]);
-        assert_eq!(load_of("mt19937", 1_000_000), vec![0, 0]);
+        assert_eq!(load_of("mt19937", 1_000_000), vec![0, 2 << 22]);
         assert_eq!(load_of("minstd", 1000), vec![0, 0]);
         assert_eq!(load_of("lfib607", 1000), vec![0, 1_000_000]);
+    }
+
+    /// The owner of each source's one whole check, for two sources of one run.
+    fn owners(carried: Option<&Mutex<Vec<u64>>>) -> Vec<u32> {
+        let (id, params) =
+            crate::check::CheckParams::parse("birthday-spacings:n=2^18,d=2^30,t=2").unwrap();
+        let battery = Battery {
+            checks: vec![crate::check::build(&id, &params).unwrap()],
+        };
+        let spec = GeneratorSpec::parse("minstd").unwrap();
+        let mut g = spec.build(Seed::Exact(1)).unwrap();
+        (0..2)
+            .map(|_| match battery.shares(g.as_mut(), 2, carried)[0] {
+                Share::Whole(k) => k,
+                Share::Split(_) => panic!("birthday spacings is not additive"),
+            })
+            .collect()
+    }
+
+    /// Balanced source by source, two sources with one whole check each put both in shard 0;
+    /// with the load carried from the first source, the second's goes to shard 1.
+    #[test]
+    fn later_sources_even_out_the_load_earlier_ones_left() {
+        assert_eq!(owners(None), vec![0, 0]);
+        let carried = Mutex::new(Vec::new());
+        assert_eq!(owners(Some(&carried)), vec![0, 1]);
+        let load = carried.into_inner().unwrap();
+        assert_eq!(load.len(), 2);
+        assert_eq!(load[0], load[1], "{load:?}");
     }
 }

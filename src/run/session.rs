@@ -100,12 +100,14 @@ impl<'p> Session<'p> {
         let mut report = Report::new(Some(plan.profile.clone()), Some(plan.run_seed));
         policy::record_gate(&mut report, &plan.gate);
         report.shard = plan.shard;
+        let shard_load = std::sync::Mutex::new(Vec::new());
         let opts = BatteryOptions {
             bands: plan.gate.bands,
             progress: observer.checks(),
             replicate: plan.gate.replicate,
             parallel: plan.jobs != Some(1),
             shard: plan.shard,
+            shard_load: plan.shard.map(|_| &shard_load),
         };
         let battery = &plan.battery;
         observer.begin((plan.sources.len() * battery.checks.len()) as u64);
