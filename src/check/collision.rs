@@ -34,7 +34,7 @@
 //! Other parameters (dense and too large for the exact recurrence) are refused.
 //! **p-value**: [`crate::stats::discrete`]'s convention, P(C ≥ c) and P(C ≤ c), both tails judged.
 //! Memory: a bitset of k bits when that is no larger than twice the points themselves (or
-//! 4 MiB), else the n cell numbers, sorted — 8·n bytes.
+//! 4 MiB), else the n cell numbers, sorted — 4·n bytes for k ≤ 2^32 (as u32), else 8·n.
 //!
 //! # `birthday-spacings` (Marsaglia 1985; L'Ecuyer & Simard 2001, TestU01's `smarsa_BirthdaySpacings`)
 //! **Defect detected**: lattice structure — an LCG's points are a lattice, so the gaps between
@@ -459,12 +459,17 @@ impl Check for CollisionCheck {
                 *w |= b;
             })?;
             (drawn, bc.collisions)
+        } else if kbits <= 32 {
+            // Cell numbers below 2^32 sort as u32: half the memory (SmallCrush's n = 5·10^6,
+            // k = 2^32: 20 MB, not 40) and half the memory traffic, which two shards running
+            // at once share, for the same count of equal neighbours.
+            let mut cells = Vec::with_capacity(cp.n as usize);
+            let drawn = draw_cells(input.generator, &cp, picker, |c| cells.push(c as u32))?;
+            (drawn, equal_neighbours(&mut cells))
         } else {
             let mut cells = Vec::with_capacity(cp.n as usize);
             let drawn = draw_cells(input.generator, &cp, picker, |c| cells.push(c))?;
-            cells.sort_unstable();
-            let c = cells.windows(2).filter(|w| w[0] == w[1]).count() as u64;
-            (drawn, c)
+            (drawn, equal_neighbours(&mut cells))
         };
         if let Some(o) = drawn.not_run_outcome() {
             return Ok(o);
@@ -504,6 +509,13 @@ pub fn birthday_lambda(n: u64, k: f64) -> f64 {
 /// 8λ ≤ k^(1/4) or 4n ≤ k^(5/12).
 pub fn birthday_valid(n: u64, k: f64) -> bool {
     8.0 * birthday_lambda(n, k) <= k.powf(0.25) || 4.0 * n as f64 <= k.powf(5.0 / 12.0)
+}
+
+/// The number of values equal to their predecessor once `cells` is sorted (in place): the
+/// collisions among the cell numbers.
+fn equal_neighbours<T: Ord>(cells: &mut [T]) -> u64 {
+    cells.sort_unstable();
+    cells.windows(2).filter(|w| w[0] == w[1]).count() as u64
 }
 
 /// Y, the number of equal spacings, of cell numbers `cells` (any order; sorted in place, then
@@ -603,6 +615,18 @@ impl Check for BirthdaySpacingsCheck {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Cell numbers below 2^32 counted as u32 give the u64 count: values repeated 1, 2 and 3
+    /// times over, in any order, with 2^32 − 1 at the top, make 0 + 1 + 2 collisions.
+    #[test]
+    fn collisions_count_the_same_as_u32_and_u64() {
+        let top = u32::MAX as u64;
+        let cells = [top, 7, 9, 7, top, 0, top];
+        let mut wide = cells.to_vec();
+        let mut narrow: Vec<u32> = cells.iter().map(|&c| c as u32).collect();
+        assert_eq!(equal_neighbours(&mut wide), 3);
+        assert_eq!(equal_neighbours(&mut narrow), 3);
+    }
 
     #[test]
     fn mean_series_matches_closed_form() {
