@@ -243,14 +243,13 @@ impl<'a> TextParser<'a> {
             .par_windows(2)
             .map(|w| {
                 let c = utf8(&rest[w[0]..w[1]], head + w[0])?;
-                let mut s = st;
-                let mut v = Samples {
-                    points: Vec::with_capacity(c.len() / 40),
-                    weights: None,
-                };
-                parse_lines(c, 1, source, domain, &mut s, &mut v)
-                    .map(|lines| (v, lines))
-                    .map_err(Fed::Parse)
+                crate::cpu::vectorized(ParseChunk {
+                    text: c,
+                    source,
+                    domain,
+                    st,
+                })
+                .map_err(Fed::Parse)
             })
             .collect();
         if let Some(&Err(Fed::Utf8(at))) = parsed.iter().find(|r| matches!(r, Err(Fed::Utf8(_)))) {
@@ -289,6 +288,28 @@ impl<'a> TextParser<'a> {
     }
 }
 
+/// A chunk of sample text parsed as if it began at line 1, with the lines before it having
+/// fixed `st`, compiled for the CPU ([`crate::cpu::vectorized`]): the points and the lines.
+struct ParseChunk<'a> {
+    text: &'a str,
+    source: &'a str,
+    domain: &'a Domain,
+    st: LineState,
+}
+
+impl pulp::WithSimd for ParseChunk<'_> {
+    type Output = Result<(Samples, usize)>;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        let mut st = self.st;
+        let mut v = Samples {
+            points: Vec::with_capacity(self.text.len() / 40),
+            weights: None,
+        };
+        parse_lines(self.text, 1, self.source, self.domain, &mut st, &mut v).map(|l| (v, l))
+    }
+}
+
 /// Parse `text`'s lines (the first is line `line0` of `source`) into `points`, with the
 /// columns, width and header state `st` of the lines before; returns the number of lines.
 ///
@@ -296,6 +317,7 @@ impl<'a> TextParser<'a> {
 /// tried by [`fast_line`] (numbers read from the bytes by `fast_float2`, no splitting);
 /// any line it does not take (a comment, a blank line, a malformed or unusual one) goes
 /// through [`parse_line`], which gives the same points and every error.
+#[inline(always)]
 fn parse_lines(
     text: &str,
     line0: usize,
