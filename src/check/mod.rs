@@ -16,6 +16,7 @@ pub mod birthday64;
 pub mod bits;
 pub mod chi_square;
 pub mod classic;
+pub mod close_pairs;
 pub mod collision;
 pub mod cycle;
 pub mod dft;

@@ -7,9 +7,9 @@
 use super::api::{Check, CheckInfo};
 use super::params::CheckParams;
 use super::{
-    autocorrelation, birthday64, chi_square, classic, collision, cycle, dft, fpf, gap16, hwd,
-    interstream, ks, lattice, linear, period, random_walk, runs, sampler, serial, streamed,
-    sum_collector, weight_distribution,
+    autocorrelation, birthday64, chi_square, classic, close_pairs, collision, cycle, dft, fpf,
+    gap16, hwd, interstream, ks, lattice, linear, period, random_walk, runs, sampler, serial,
+    streamed, sum_collector, weight_distribution,
 };
 use crate::{Error, Result};
 
@@ -34,6 +34,7 @@ const FAMILIES: &[&[CheckInfo]] = &[
     gap16::CATALOG,
     fpf::CATALOG,
     dft::CATALOG,
+    close_pairs::CATALOG,
     streamed::CATALOG,
     interstream::CATALOG,
     sampler::CATALOG,
