@@ -37,17 +37,46 @@
 //! difference of two values only feels the square of that), far below what the counts can see
 //! at these sizes.
 //!
-//! **Calibration** (measured, release, `tests/calibration_close_pairs.rs`): see
-//! `docs/calibration.md`.
+//! **Calibration** (measured, release, `tests/calibration_close_pairs.rs`, 300 seeds a row,
+//! rates of min(p, 1 − p) ≤ α/2 at α = 0.01 / 0.05 / 0.1; the count is discrete, so the KS p
+//! of the p-values is shown but not judged): PCG32 at t = 3, 2^20 points (16 blocks, λ = 8)
+//! 0.010 / 0.050 / 0.097 (KS p 0.14); xoshiro256++ at t = 2 in blocks of 2^18 points 0.007 /
+//! 0.020 / 0.053 (0.085); MT19937 at t = 5 0.020 / 0.047 / 0.137 (0.045; 41 of 300 at
+//! α = 0.1, upper binomial tail ≈ 0.03); PCG32 at t = 8 0.013 / 0.043 / 0.083 (0.43);
+//! xoshiro256++ at the regime's edge (2^20 points, λ = 1024) 0.000 / 0.017 / 0.080 (0.20)
+//! and in blocks of 2^10 points with λ = 1 0.007 / 0.037 / 0.117 (0.42); the LCG mod
+//! 2^64 − 59 (bits of the quotient) 0.023 / 0.050 / 0.087 (0.42; 7 of 300 at α = 0.01, tail
+//! ≈ 0.03); a `low=8` view of PCG32 (24-bit coordinates of three words) 0.003 / 0.043 /
+//! 0.077 (0.036). None beyond binomial noise (table in `docs/calibration.md`).
+//!
+//! *Not added*: TestU01's statistics on the smallest distances (the transformed distances
+//! W_i = C(n, 2)·vol(D_i) of a block are nearly a unit Poisson process, so 1 − e^(−W_1) is
+//! nearly uniform). Their law is the same Poisson approximation with the same Chen–Stein
+//! error in every cell, and the count at the chosen radius already sees both defects above
+//! (crowding and a least distance); a second statistic would need its own calibration.
 //!
 //! **Cost**: the points of a block are bucketed by counting sort into a grid of cells on the
 //! first k coordinates, 2^g cells an axis with cell side 2^(c−g) ≥ m (a close pair is then in
 //! the same or a neighbouring cell on each of those axes, the torus wrapping), k and g chosen
 //! to minimise the candidate pairs, about (3^k/2)·n/2^(kg) per point, with at most 2n cells
 //! ([`Search::plan`]). Every candidate is tested on all t coordinates, an integer subtraction
-//! and comparison each. O(n) a block, no O(n²). Memory: the block's coordinates twice (n·t
+//! and comparison each. O(n) a block, no O(n²). Measured in release on this shared 2-core
+//! machine (load ≈ 15, so CPU seconds): 2^22 points at t = 3 took 0.56 s of CPU with
+//! xoshiro256++'s generation (≈ 130 ns a point, 45 ns a word), t = 2 in blocks of 2^18
+//! 0.53 s; at t = 8 the radius is larger (d = 0.044 for 2^16 points) and about 40 cells are
+//! visited a point: 2.2 s for 2^21 points (≈ 1 µs a point). Memory: the block's coordinates twice (n·t
 //! 32-bit integers each) and the cell table: 3 MiB at the defaults (n = 2^16, t = 3), 64 MiB
 //! at the largest (n = 2^20, t = 8).
+//!
+//! **What it catches** (default bands, the default seed of `run SPEC --check …`; asserted in
+//! `tests/family_close_pairs.rs`): RANDU at t = 3, 35 018 close pairs where 512 are expected
+//! at the defaults (log10 p ≈ −49 276); at t = 2 in blocks of 2^18 points the two-dimensional
+//! lattices of MINSTD (no close pair where 130 are expected, log10 p ≈ −56.5), ANSI C and
+//! RANDU (none of 128, −55.6); ANSI C at t = 8 (4038 of 512). SUSPECT: MINSTD at t = 3 and 5
+//! (619 and 416 of 512: p ≈ 1e-5.6 and 1e-5.2), ANSI C at t = 3 and 5. Passed at 2^22
+//! points, t = 2, 3, 5, 8: LFib(607, 273, +), xorshift32, the 64-bit prime-modulus LCG and
+//! the 128-bit LCG's high halves (t = 2 in blocks up to 2^20 points), PCG32, xoshiro256++,
+//! MT19937.
 //!
 //! **Sharding**: the counts are sums over blocks, so shards' tallies add up exactly; the
 //! streaming form ([`accumulator`]) keeps the coordinates of the block in progress in its
