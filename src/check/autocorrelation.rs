@@ -28,6 +28,18 @@
 //! with odd increment, which alternates (`view=low=1` on ANSI C: A_1 = m_1, every pair
 //! differs; A_2 = 0); RANDU's stuck lowest bit (A_d = 0 at every lag).
 //!
+//! **Streaming form** ([`accumulator`], the optional `autocorrelation` of a progressive run,
+//! `run --until SIZE --accumulators +autocorrelation`): every bit of each word (s = the word's
+//! width), lags 1 … [`STREAM_LAGS`] = 32, blocks of [`BLOCK`] words; the state is the 32 lag
+//! sums, the blocks counted and the words of the block in progress, so the same words give
+//! bitwise the same state however they are cut. The law above is exact at every checkpoint
+//! from the first complete block (before it: *not run*). Calibration: over 300 seeds each of
+//! xoshiro256++ and SplitMix64 (64-bit words) and PCG32 (32-bit), 2^18 words a seed, the
+//! two-sided p (twice the smaller tail, Šidák over 32 lags, capped at ½ — a discrete statistic)
+//! has false-alarm rates 0.007/0.047/0.087, 0.013/0.063/0.110 and 0.007/0.040/0.107 at
+//! α = 0.01/0.05/0.1, within binomial noise of α (`tests/stream_registry.rs`, `--ignored`; 80
+//! seeds by default). Cost ≈ 32 xor-popcounts per 64 bits read.
+//!
 //! References: P. L'Ecuyer and R. Simard, TestU01 user's guide, `sstring_AutoCor`;
 //! A. Menezes, P. van Oorschot and S. Vanstone, *Handbook of Applied Cryptography* (1996),
 //! §5.4.4 (the autocorrelation test); Z. Šidák, *J. Amer. Statist. Assoc.* 62 (1967).
@@ -35,10 +47,11 @@
 use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
+use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
 use crate::generator::draw::stream_words;
 use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
-use crate::stats::{discrete, pvalue::sidak};
+use crate::stats::{Bands, PValue, discrete, pvalue::sidak};
 use crate::tally::Tally;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -117,6 +130,23 @@ pub fn add_lag_sums(chunks: &[u64], bits: u64, lags: u32, sums: &mut [u64]) {
         };
         sums[d as usize - 1] += acc;
     }
+}
+
+/// The lag whose A_d is least likely (the smaller binomial tail), that tail, and every lag's
+/// z-score, for lag sums `sums` (A_1 … A_D) over `blocks` blocks of `block_bits` bits each.
+fn worst_lag(sums: &[u64], blocks: u64, block_bits: u64) -> Result<(usize, PValue, Vec<f64>)> {
+    let mut worst: Option<(usize, PValue)> = None;
+    let mut z = Vec::with_capacity(sums.len());
+    for (i, &a) in sums.iter().enumerate() {
+        let m = blocks * (block_bits - (i as u64 + 1));
+        let p = discrete::binomial_pvalue(m, 0.5, a)?;
+        z.push((a as f64 - m as f64 / 2.0) / (m as f64 / 4.0).sqrt());
+        if worst.is_none_or(|(_, w)| p.ln_min_tail() < w.ln_min_tail()) {
+            worst = Some((i, p));
+        }
+    }
+    let (i, p) = worst.ok_or_else(|| Error::invalid("autocorrelation", "no lag"))?;
+    Ok((i, p, z))
 }
 
 impl AutocorrelationCheck {
@@ -218,26 +248,9 @@ impl AutocorrelationCheck {
         }))
     }
 
-    fn judge_tally(
-        &self,
-        s: u32,
-        picker: &Bits,
-        tally: &Tally,
-        bands: &crate::stats::Bands,
-    ) -> Result<Outcome> {
+    fn judge_tally(&self, s: u32, picker: &Bits, tally: &Tally, bands: &Bands) -> Result<Outcome> {
         super::chi_square::check_cells(self.id(), tally, self.d as u64)?;
-        let bits = Self::block_bits(s);
-        let mut worst: Option<(usize, crate::stats::PValue)> = None;
-        let mut z = Vec::with_capacity(self.d as usize);
-        for (i, &a) in tally.cells.iter().enumerate() {
-            let m = tally.units * (bits - (i as u64 + 1));
-            let p = discrete::binomial_pvalue(m, 0.5, a)?;
-            z.push((a as f64 - m as f64 / 2.0) / (m as f64 / 4.0).sqrt());
-            if worst.is_none_or(|(_, w)| p.ln_min_tail() < w.ln_min_tail()) {
-                worst = Some((i, p));
-            }
-        }
-        let (i, p) = worst.expect("at least one lag");
+        let (i, p, z) = worst_lag(&tally.cells, tally.units, Self::block_bits(s))?;
         let mut o = Outcome::new(Verdict::Info)
             .figure("words", tally.words)
             .figure("bits_per_word", s)
@@ -301,6 +314,173 @@ impl Check for AutocorrelationCheck {
             Err(skipped) => return Ok(*skipped),
         };
         self.judge_tally(s, &picker, tally, &input.bands)
+    }
+}
+
+/// The largest lag of the streaming form.
+pub const STREAM_LAGS: u32 = 32;
+
+/// The streaming form (module docs): every bit of each word (s = the word's width, r = 0),
+/// lags 1 … [`STREAM_LAGS`], blocks of [`BLOCK`] words; the words of the block in progress are
+/// part of the state and are dropped by [`Accumulator::absorb`]. *Not run* until one block is
+/// complete (the law is exact from there).
+pub struct AutocorrelationAccumulator {
+    bits: u32,
+    sums: Vec<u64>,
+    blocks: u64,
+    pending: Vec<u64>,
+    chunks: Vec<u64>,
+    words: u64,
+}
+
+/// The streaming autocorrelation test for words of `bits` bits (8, 16, 32 or 64).
+pub fn accumulator(bits: u32) -> Box<dyn Accumulator> {
+    Box::new(AutocorrelationAccumulator::new(bits))
+}
+
+impl AutocorrelationAccumulator {
+    /// For words of `bits` bits.
+    pub fn new(bits: u32) -> Self {
+        let block_bits = BLOCK * bits as u64;
+        AutocorrelationAccumulator {
+            bits,
+            sums: vec![0; STREAM_LAGS as usize],
+            blocks: 0,
+            pending: Vec::with_capacity(BLOCK as usize),
+            chunks: vec![0; (block_bits.div_ceil(64) + STREAM_LAGS as u64 / 64 + 2) as usize],
+            words: 0,
+        }
+    }
+
+    /// Pack the complete block (most significant bit of each word first) and add its lag sums.
+    fn close_block(&mut self) {
+        let s = self.bits;
+        if s == 64 {
+            self.chunks[..BLOCK as usize].copy_from_slice(&self.pending);
+        } else {
+            let per = (64 / s) as usize;
+            for (c, group) in self.chunks.iter_mut().zip(self.pending.chunks(per)) {
+                *c = group.iter().fold(0u64, |acc, &w| (acc << s) | w);
+            }
+        }
+        add_lag_sums(&self.chunks, BLOCK * s as u64, STREAM_LAGS, &mut self.sums);
+        self.blocks += 1;
+        self.pending.clear();
+    }
+}
+
+impl Accumulator for AutocorrelationAccumulator {
+    fn id(&self) -> &'static str {
+        "autocorrelation"
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        BTreeMap::from([
+            ("block".to_string(), BLOCK.into()),
+            ("d".to_string(), STREAM_LAGS.into()),
+        ])
+    }
+
+    fn feed(&mut self, words: &[u64]) {
+        self.words += words.len() as u64;
+        let mut rest = words;
+        while !rest.is_empty() {
+            let take = (BLOCK as usize - self.pending.len()).min(rest.len());
+            self.pending.extend_from_slice(&rest[..take]);
+            rest = &rest[take..];
+            if self.pending.len() == BLOCK as usize {
+                self.close_block();
+            }
+        }
+    }
+
+    fn words(&self) -> u64 {
+        self.words
+    }
+
+    fn evaluate(&self, bands: &Bands) -> Outcome {
+        if self.blocks == 0 {
+            return Outcome::not_run(
+                format!("needs a complete block of {BLOCK} words"),
+                self.words,
+            );
+        }
+        let block_bits = BLOCK * self.bits as u64;
+        match worst_lag(&self.sums, self.blocks, block_bits) {
+            Ok((i, p, _)) => {
+                let mut o = Outcome {
+                    statistic: Some(Statistic {
+                        name: "A_d".into(),
+                        value: self.sums[i] as f64,
+                    }),
+                    ..Outcome::new(Verdict::Info)
+                }
+                .with_p(sidak(&p, self.sums.len()), bands)
+                .figure("blocks", self.blocks)
+                .figure("worst_lag", i + 1)
+                .figure(
+                    "worst_lag_log10_min_tail",
+                    p.ln_min_tail() / std::f64::consts::LN_10,
+                );
+                o.samples = self.words;
+                o
+            }
+            Err(e) => Outcome::not_run(e.to_string(), self.words),
+        }
+    }
+
+    fn state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "sums": counts_json(&self.sums),
+            "blocks": self.blocks.to_string(),
+            "pending": counts_json(&self.pending),
+            "words": self.words.to_string(),
+        })
+    }
+
+    fn restore(&mut self, s: &serde_json::Value) -> Result<()> {
+        let bad =
+            |what: &str| Error::invalid("checkpoint state", format!("autocorrelation: {what}"));
+        let sums = counts_from(s, "sums", STREAM_LAGS as usize)?;
+        let blocks = count_from(s, "blocks")?;
+        let words = count_from(s, "words")?;
+        let left = s
+            .get("pending")
+            .and_then(|p| p.as_array())
+            .map(Vec::len)
+            .filter(|&l| (l as u64) < BLOCK && blocks.saturating_mul(BLOCK) + l as u64 <= words)
+            .ok_or_else(|| bad("the block in progress does not fit the words read"))?;
+        let pending = counts_from(s, "pending", left)?;
+        let full = if self.bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << self.bits) - 1
+        };
+        if pending.iter().any(|&w| w > full) {
+            return Err(bad(
+                "a word of the block in progress is wider than the words",
+            ));
+        }
+        self.sums = sums;
+        self.blocks = blocks;
+        self.pending = pending;
+        self.words = words;
+        Ok(())
+    }
+
+    fn absorb(&mut self, s: &serde_json::Value) -> Result<()> {
+        add_counts(
+            &mut self.sums,
+            &counts_from(s, "sums", STREAM_LAGS as usize)?,
+        )?;
+        add_counts(
+            std::slice::from_mut(&mut self.blocks),
+            &[count_from(s, "blocks")?],
+        )?;
+        add_counts(
+            std::slice::from_mut(&mut self.words),
+            &[count_from(s, "words")?],
+        )
     }
 }
 

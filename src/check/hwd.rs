@@ -63,6 +63,16 @@
 //! and neither its full words nor its low 32, 16, 8, 4 or 2 bits nor `fold=1`/`fold=8`
 //! views show anything at 2^26 words, with or without transitions.
 //!
+//! **Streaming form** ([`accumulator`], the optional `hwd` of a progressive run): s = the
+//! word's width, transitions weighed, k = [`STREAM_K`] = 8; the state is the 3^8 (count,
+//! weight sum) pairs and the signature and carry in progress — one stream without blocks, so
+//! every word after the first k is counted. The law and regime are the ones above, judged on
+//! everything read so far (*not run* below [`MIN_EXPECTED`] for the rarest signature).
+//! Calibration: over 200 seeds each of xoshiro256++ and
+//! SplitMix64 at 2^22 words and PCG32 at 2^21, the p-values are uniform: KS distance 0.065,
+//! 0.082 and 0.062 against the 1e-3 critical value 0.138 (`tests/stream_registry.rs`,
+//! `--ignored`; 24 seeds of PCG32 by default).
+//!
 //! References: D. Blackman and S. Vigna, "Scrambled linear pseudorandom number generators",
 //! *ACM Trans. Math. Softw.* 47(4), 2021, §5 (the test and its results); D. Blackman and
 //! S. Vigna, "A new test for Hamming-weight dependencies", *ACM TOMACS* 32(3), 2022; G. Jones's
@@ -74,12 +84,13 @@ use super::api::{
 };
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
+use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
 use crate::generator::draw::stream_words;
 use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
-use crate::stats::PValue;
 use crate::stats::kernels::ln_one_minus_exp;
 use crate::stats::special::{ln_binomial, ln_erfc};
+use crate::stats::{Bands, PValue};
 use crate::tally::Tally;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -237,6 +248,76 @@ fn digits(mut index: usize, k: u32) -> String {
     d.into_iter().collect()
 }
 
+/// The transformed coefficients of a tally, by category (module docs).
+struct Coefficients {
+    /// Per category: the coefficient of largest |z| and its index.
+    best: Vec<(f64, usize)>,
+    /// Per category: its number of coefficients.
+    sizes: Vec<u64>,
+    /// Per category: ln p_c and ln(1 − p_c).
+    per: Vec<(f64, f64)>,
+    /// The category of the smallest p_c.
+    worst: usize,
+    /// ln p and ln(1 − p) of the smallest p_c adjusted for the K categories.
+    ln_p: f64,
+    /// See `ln_p`.
+    ln_q: f64,
+}
+
+/// The coefficients of per-signature `counts` and weight `sums` of s-bit words, k lags.
+fn coefficients(counts: &[u64], sums: &[u64], s: u32, k: u32) -> Coefficients {
+    // z_σ = (2·S − c·s) / √(c·s), S the sum of weights (exact in i128 before rounding).
+    let mut z: Vec<f64> = counts
+        .iter()
+        .zip(sums)
+        .map(|(&c, &w)| {
+            if c == 0 {
+                0.0
+            } else {
+                let centred = 2 * w as i128 - c as i128 * s as i128;
+                centred as f64 / ((c as f64) * s as f64).sqrt()
+            }
+        })
+        .collect();
+    transform(&mut z, k);
+    let cats = k as usize / 2 + 1;
+    let mut best = vec![(0.0f64, 0usize); cats];
+    let mut sizes = vec![0u64; cats];
+    for (i, &x) in z.iter().enumerate().skip(1) {
+        let c = category(i, cats);
+        sizes[c] += 1;
+        if x.abs() > best[c].0.abs() || best[c].1 == 0 {
+            best[c] = (x, i);
+        }
+    }
+    // Per category: ln p_c and ln(1 − p_c); the smallest p_c, adjusted for K categories.
+    let per: Vec<(f64, f64)> = best
+        .iter()
+        .zip(&sizes)
+        .map(|(&(x, _), &m)| ln_largest_of(m, ln_erfc(x.abs() / std::f64::consts::SQRT_2)))
+        .collect();
+    let worst = (0..cats)
+        .min_by(|&a, &b| per[a].0.total_cmp(&per[b].0))
+        .expect("at least one category");
+    let (ln_p, ln_q) = if per[worst].0 < -40.0 {
+        (
+            (cats as f64).ln() + per[worst].0,
+            cats as f64 * per[worst].1,
+        )
+    } else {
+        let l1 = cats as f64 * per[worst].1;
+        (ln_one_minus_exp(l1), l1)
+    };
+    Coefficients {
+        best,
+        sizes,
+        per,
+        worst,
+        ln_p,
+        ln_q,
+    }
+}
+
 impl HwdCheck {
     /// From `n=…,k=…,r=…,s=…`.
     pub fn from_params(p: &CheckParams) -> Result<Self> {
@@ -376,13 +457,7 @@ impl HwdCheck {
     }
 
     /// The outcome of a tally of s-bit words (module docs).
-    fn judge_tally(
-        &self,
-        s: u32,
-        picker: &Bits,
-        tally: &Tally,
-        bands: &crate::stats::Bands,
-    ) -> Result<Outcome> {
+    fn judge_tally(&self, s: u32, picker: &Bits, tally: &Tally, bands: &Bands) -> Result<Outcome> {
         let n_sig = self.signatures();
         super::chi_square::check_cells(self.id(), tally, 2 * n_sig as u64)?;
         let (counts, sums) = tally.cells.split_at(n_sig);
@@ -404,48 +479,14 @@ impl HwdCheck {
                 ),
             ));
         }
-        // z_σ = (2·S − c·s) / √(c·s), S the sum of weights (exact in i128 before rounding).
-        let mut z: Vec<f64> = counts
-            .iter()
-            .zip(sums)
-            .map(|(&c, &w)| {
-                if c == 0 {
-                    0.0
-                } else {
-                    let centred = 2 * w as i128 - c as i128 * s as i128;
-                    centred as f64 / ((c as f64) * s as f64).sqrt()
-                }
-            })
-            .collect();
-        transform(&mut z, self.k);
-        let cats = self.k as usize / 2 + 1;
-        let mut best = vec![(0.0f64, 0usize); cats];
-        let mut sizes = vec![0u64; cats];
-        for (i, &x) in z.iter().enumerate().skip(1) {
-            let c = category(i, cats);
-            sizes[c] += 1;
-            if x.abs() > best[c].0.abs() || best[c].1 == 0 {
-                best[c] = (x, i);
-            }
-        }
-        // Per category: ln p_c and ln(1 − p_c); the smallest p_c, adjusted for K categories.
-        let per: Vec<(f64, f64)> = best
-            .iter()
-            .zip(&sizes)
-            .map(|(&(x, _), &m)| ln_largest_of(m, ln_erfc(x.abs() / std::f64::consts::SQRT_2)))
-            .collect();
-        let worst = (0..cats)
-            .min_by(|&a, &b| per[a].0.total_cmp(&per[b].0))
-            .expect("at least one category");
-        let (ln_p, ln_q) = if per[worst].0 < -40.0 {
-            (
-                (cats as f64).ln() + per[worst].0,
-                cats as f64 * per[worst].1,
-            )
-        } else {
-            let l1 = cats as f64 * per[worst].1;
-            (ln_one_minus_exp(l1), l1)
-        };
+        let Coefficients {
+            best,
+            sizes,
+            per,
+            worst,
+            ln_p,
+            ln_q,
+        } = coefficients(counts, sums, s, self.k);
         let (x, index) = best[worst];
         let mut o = Outcome::new(Verdict::Info)
             .figure("words", tally.words)
@@ -529,6 +570,170 @@ impl Check for HwdCheck {
             Err(skipped) => return Ok(*skipped),
         };
         self.judge_tally(s, &picker, tally, &input.bands)
+    }
+}
+
+/// Lags in the streaming form's signature (the fixed-size check's default).
+pub const STREAM_K: u32 = 8;
+
+/// The streaming form (module docs): every bit of each word (s = the word's width), their
+/// transitions weighed (`t=1`), k = [`STREAM_K`] lags. One stream has no blocks: the first k
+/// words only start the signature and every later word is counted, its signature carried
+/// across feeds (with the transition carry) in the state. [`Accumulator::absorb`] adds
+/// another stream's counts — each of its counted words had its k predecessors from its own
+/// stream, so the law is the same — and drops its signature in progress. *Not run* until the
+/// rarest signature expects [`MIN_EXPECTED`] words (4.0·10^6 words for s = 64, 1.6·10^6 for
+/// s = 32).
+pub struct HwdAccumulator {
+    bits: u32,
+    trit: Vec<u32>,
+    least_prob: f64,
+    /// (count, weight sum) per signature.
+    cs: Vec<[u64; 2]>,
+    sig: u32,
+    carry: u64,
+    primed: u64,
+    words: u64,
+}
+
+/// The streaming Hamming-weight dependency test for words of `bits` bits (8, 16, 32 or 64).
+pub fn accumulator(bits: u32) -> Box<dyn Accumulator> {
+    let classes = Classes::new(bits);
+    let pmin = classes.probs.iter().cloned().fold(1.0, f64::min);
+    Box::new(HwdAccumulator {
+        bits,
+        trit: classes.trit_of.iter().map(|&t| t as u32).collect(),
+        least_prob: pmin.powi(STREAM_K as i32),
+        cs: vec![[0; 2]; 3usize.pow(STREAM_K)],
+        sig: 0,
+        carry: 0,
+        primed: 0,
+        words: 0,
+    })
+}
+
+impl Accumulator for HwdAccumulator {
+    fn id(&self) -> &'static str {
+        "hwd"
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        BTreeMap::from([
+            ("k".to_string(), STREAM_K.into()),
+            ("t".to_string(), 1.into()),
+        ])
+    }
+
+    fn feed(&mut self, words: &[u64]) {
+        self.words += words.len() as u64;
+        let s = self.bits;
+        let mask = u64::MAX >> (64 - s);
+        let top = (self.cs.len() / 3) as u32;
+        let (mut sig, mut carry) = (self.sig, self.carry);
+        let prime = (STREAM_K as u64)
+            .saturating_sub(self.primed)
+            .min(words.len() as u64) as usize;
+        self.primed += prime as u64;
+        let mut weight = |v: u64| {
+            let x = (v ^ (v << 1) ^ carry) & mask;
+            carry = v >> (s - 1);
+            x.count_ones()
+        };
+        for &v in &words[..prime] {
+            sig = sig / 3 + self.trit[weight(v) as usize] * top;
+        }
+        for &v in &words[prime..] {
+            let h = weight(v);
+            let e = &mut self.cs[sig as usize];
+            e[0] += 1;
+            e[1] += h as u64;
+            sig = sig / 3 + self.trit[h as usize] * top;
+        }
+        (self.sig, self.carry) = (sig, carry);
+    }
+
+    fn words(&self) -> u64 {
+        self.words
+    }
+
+    fn evaluate(&self, bands: &Bands) -> Outcome {
+        let counted: u64 = self.cs.iter().map(|e| e[0]).sum();
+        let least = counted as f64 * self.least_prob;
+        if least < MIN_EXPECTED {
+            return Outcome::not_run(
+                format!(
+                    "the rarest of the 3^{STREAM_K} signatures expects {least:.1} words; the \
+                     normal law needs ≥ {MIN_EXPECTED} (≈ {:.0} words)",
+                    MIN_EXPECTED / self.least_prob
+                ),
+                self.words,
+            );
+        }
+        let (counts, sums): (Vec<u64>, Vec<u64>) = self.cs.iter().map(|e| (e[0], e[1])).unzip();
+        let c = coefficients(&counts, &sums, self.bits, STREAM_K);
+        let (x, index) = c.best[c.worst];
+        let mut o = Outcome {
+            statistic: Some(Statistic {
+                name: "max_abs_z".into(),
+                value: x.abs(),
+            }),
+            ..Outcome::new(Verdict::Info)
+        }
+        .with_p(PValue::from_ln_tails(c.ln_p, c.ln_q), bands)
+        .figure("counted_words", counted)
+        .figure("worst_coefficient", digits(index, STREAM_K))
+        .figure("worst_category", c.worst + 1);
+        o.samples = self.words;
+        o
+    }
+
+    fn state(&self) -> serde_json::Value {
+        let (counts, sums): (Vec<u64>, Vec<u64>) = self.cs.iter().map(|e| (e[0], e[1])).unzip();
+        serde_json::json!({
+            "counts": counts_json(&counts),
+            "sums": counts_json(&sums),
+            "sig": self.sig,
+            "carry": self.carry,
+            "primed": self.primed,
+            "words": self.words.to_string(),
+        })
+    }
+
+    fn restore(&mut self, s: &serde_json::Value) -> Result<()> {
+        let n = self.cs.len();
+        let counts = counts_from(s, "counts", n)?;
+        let sums = counts_from(s, "sums", n)?;
+        let (sig, carry, primed, words) = (
+            count_from(s, "sig")?,
+            count_from(s, "carry")?,
+            count_from(s, "primed")?,
+            count_from(s, "words")?,
+        );
+        if sig >= n as u64 || carry > 1 || primed > STREAM_K as u64 || primed > words {
+            return Err(Error::invalid(
+                "checkpoint state",
+                "hwd: the signature in progress does not fit its parameters",
+            ));
+        }
+        for (e, (c, w)) in self.cs.iter_mut().zip(counts.into_iter().zip(sums)) {
+            *e = [c, w];
+        }
+        (self.sig, self.carry, self.primed, self.words) = (sig as u32, carry, primed, words);
+        Ok(())
+    }
+
+    fn absorb(&mut self, s: &serde_json::Value) -> Result<()> {
+        let n = self.cs.len();
+        let (counts, sums) = (counts_from(s, "counts", n)?, counts_from(s, "sums", n)?);
+        for (e, (c, w)) in self.cs.iter_mut().zip(counts.into_iter().zip(sums)) {
+            let mut pair = *e;
+            add_counts(&mut pair, &[c, w])?;
+            *e = pair;
+        }
+        add_counts(
+            std::slice::from_mut(&mut self.words),
+            &[count_from(s, "words")?],
+        )
     }
 }
 

@@ -34,14 +34,26 @@
 //! MINSTD, xorshift32, LFib(607, 273) and MWC64X pass at 2^20 runs: order in runs is not
 //! where those fail. Fewer key bits than log2(3n) (ANSI C at `r=24`) are skipped, not judged.
 //!
+//! **Streaming form** ([`accumulator`], the optional `runs` of a progressive run): runs up
+//! of the whole words (8, 16, 32 or 64 bits, compared as integers), the counts of the 13
+//! length cells and the run in progress (its length and last value) as the state; judged on
+//! every run complete so far by the same X² (chi-square regime, ≥ 1000 runs). Its regime in
+//! ties is the struct's ([`RunsAccumulator`]): 32- and 64-bit words at any length, 16-bit
+//! words to 2^22 runs, never 8-bit ones. Calibration: over 300 seeds each of xoshiro256++,
+//! SplitMix64 and PCG32 at 2^18 words (≈ 96 000 runs), the upper-tail p-values are uniform:
+//! KS distance 0.053, 0.061 and 0.034 against the 1e-3 critical value 0.113
+//! (`tests/stream_registry.rs`, `--ignored`; 80 seeds by default).
+//!
 //! References: D. E. Knuth, *The Art of Computer Programming* vol. 2, 3rd ed. (1997), §3.3.2 G;
 //! P. L'Ecuyer and R. Simard, TestU01 user's guide, `sknuth_Run`.
 
 use super::api::{Check, CheckInfo, CheckInput, boxed};
 use super::bits::{Bits, KeyStream};
 use super::params::CheckParams;
+use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
 use crate::generator::BATCH;
 use crate::outcome::{Outcome, Statistic, Verdict};
+use crate::stats::Bands;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 
@@ -201,6 +213,158 @@ impl Check for RunsCheck {
         o = o.with_p(p, &input.bands);
         o.samples = s.drawn();
         Ok(o)
+    }
+}
+
+/// Runs the streaming form needs before it is judged (as the fixed-size check's least `n`).
+pub const STREAM_MIN_RUNS: u64 = 1000;
+
+/// The streaming form (module docs): runs up of the whole words, compared as integers; the run
+/// in progress (its length and last value) is part of the state and is dropped by
+/// [`Accumulator::absorb`].
+///
+/// **Regime of the streaming form**: ties. Two equal neighbours (probability 2^−w for w-bit
+/// words) end a run where the continuous law would continue it half the time, so after n runs
+/// a cell's count is off by at most about n·2^−w, against its noise of order √n: the shift is
+/// below 1/32 of a standard deviation while n ≤ 2^(2w − 10). That holds for every length a
+/// 32- or 64-bit source can be read to (2^54 runs of 32-bit words), never for 8-bit words
+/// (2^6 runs) and only below the first checkpoint for 16-bit ones (2^22 runs): it is *not
+/// run* outside that bound, and below [`STREAM_MIN_RUNS`] runs.
+pub struct RunsAccumulator {
+    bits: u32,
+    counts: Vec<u64>,
+    len: u64,
+    prev: u64,
+    words: u64,
+}
+
+/// The streaming runs-up test for words of `bits` bits (8, 16, 32 or 64).
+pub fn accumulator(bits: u32) -> Box<dyn Accumulator> {
+    Box::new(RunsAccumulator {
+        bits,
+        counts: vec![0; CELLS],
+        len: 0,
+        prev: 0,
+        words: 0,
+    })
+}
+
+impl RunsAccumulator {
+    /// The most runs judged at this word width (the ties bound of the struct's docs).
+    fn max_runs(&self) -> u64 {
+        let e = (2 * self.bits).saturating_sub(10);
+        if e >= 64 { u64::MAX } else { 1u64 << e }
+    }
+}
+
+impl Accumulator for RunsAccumulator {
+    fn id(&self) -> &'static str {
+        "runs"
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        BTreeMap::from([("direction".to_string(), "up".into())])
+    }
+
+    fn feed(&mut self, words: &[u64]) {
+        self.words += words.len() as u64;
+        let (mut len, mut prev) = (self.len, self.prev);
+        for &k in words {
+            if len == 0 {
+                len = 1;
+                prev = k;
+            } else if k > prev {
+                len += 1;
+                prev = k;
+            } else {
+                // This value ends the run and is thrown away.
+                self.counts[(len as usize).min(CELLS) - 1] += 1;
+                len = 0;
+            }
+        }
+        (self.len, self.prev) = (len, prev);
+    }
+
+    fn words(&self) -> u64 {
+        self.words
+    }
+
+    fn evaluate(&self, bands: &Bands) -> Outcome {
+        let runs: u64 = self.counts.iter().sum();
+        if runs < STREAM_MIN_RUNS {
+            return Outcome::not_run(
+                format!("needs {STREAM_MIN_RUNS} complete runs, has {runs}"),
+                self.words,
+            );
+        }
+        if runs > self.max_runs() {
+            return Outcome::not_run(
+                format!(
+                    "{runs} runs of {}-bit words: ties between neighbours (one in 2^{}) would \
+                     bias the counts beyond the continuous law past 2^{} runs",
+                    self.bits,
+                    self.bits,
+                    (2 * self.bits).saturating_sub(10)
+                ),
+                self.words,
+            );
+        }
+        match super::chi_square::pearson(&self.counts, &cell_probs(), runs) {
+            Ok((x, df, p, _)) => {
+                let mut o = Outcome {
+                    statistic: Some(Statistic {
+                        name: "chi2".into(),
+                        value: x,
+                    }),
+                    ..Outcome::new(Verdict::Info)
+                }
+                .with_p(p, bands)
+                .figure("df", df)
+                .figure("runs", runs);
+                o.samples = self.words;
+                o
+            }
+            Err(e) => Outcome::not_run(e.to_string(), self.words),
+        }
+    }
+
+    fn state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "counts": counts_json(&self.counts),
+            "len": self.len.to_string(),
+            "prev": self.prev.to_string(),
+            "words": self.words.to_string(),
+        })
+    }
+
+    fn restore(&mut self, s: &serde_json::Value) -> Result<()> {
+        let counts = counts_from(s, "counts", CELLS)?;
+        let (len, prev, words) = (
+            count_from(s, "len")?,
+            count_from(s, "prev")?,
+            count_from(s, "words")?,
+        );
+        let full = if self.bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << self.bits) - 1
+        };
+        if prev > full || len > words {
+            return Err(Error::invalid(
+                "checkpoint state",
+                "runs: the run in progress does not fit the words",
+            ));
+        }
+        (self.counts, self.len, self.prev, self.words) = (counts, len, prev, words);
+        Ok(())
+    }
+
+    fn absorb(&mut self, s: &serde_json::Value) -> Result<()> {
+        add_counts(&mut self.counts, &counts_from(s, "counts", CELLS)?)?;
+        add_counts(
+            std::slice::from_mut(&mut self.words),
+            &[count_from(s, "words")?],
+        )
     }
 }
 
