@@ -10,6 +10,11 @@
 //! of its own; as a check it sits in a profile beside the fixed-size tests, in the same
 //! report, shard plan and merge.
 //!
+//! **Accumulators**: the default battery, or a choice from the registry
+//! ([`super::stream::registry`]) given as `accumulators=+gap16/fpf` (`+ID` adds to the
+//! default battery, a bare list replaces it, `all`; items separated by `/`, as `,` separates
+//! parameters) and recorded in the check's parameters; without it the check is as before.
+//!
 //! **Statistic**: every accumulator's p-value on everything read so far (its module states its
 //! law and regime; an accumulator still short of its regime is left out). The check's p is the
 //! smallest of the K accumulators' p-values (the smaller tail) adjusted by Šidák for K
@@ -73,7 +78,9 @@ pub const CATALOG: &[CheckInfo] = &[
         description: "the streaming battery (low-bit GF(2) ranks, Hamming-weight tuples, top and \
                   low-byte frequencies, block bit counts) over one stream of `bytes` bytes, \
                   looked at doubling lengths, stopping at the first failure",
-        params: "bytes=B (bytes read; default 2^30, at least 2^25)",
+        params: "bytes=B (bytes read; default 2^30, at least 2^25); accumulators=[+]ID[/ID…] \
+                 (the stream accumulators `list` shows: `+ID` adds to the default battery, a \
+                 bare list replaces it, `all`; default: the default battery)",
         build: |p| boxed(StreamBattery::from_params(p)),
         scene: LONG_STREAM,
     },
@@ -201,20 +208,35 @@ impl Check for OneAccumulator {
 pub struct StreamBattery {
     /// Bytes to read.
     pub bytes: u64,
+    /// The accumulators chosen (registered ids, in registry order); `None`: the default
+    /// battery.
+    pub accumulators: Option<Vec<&'static str>>,
 }
 
 impl StreamBattery {
-    /// From `bytes=…`.
+    /// From `bytes=…` and `accumulators=…`.
     pub fn from_params(p: &CheckParams) -> Result<Self> {
         let bytes = p.u64_or("bytes", 1 << 30)?;
+        let choice = p.str_or("accumulators", "");
         p.finish()?;
+        let accumulators = if choice.is_empty() {
+            None
+        } else {
+            Some(stream::registry::resolve(
+                &[choice],
+                "check stream-battery: accumulators",
+            )?)
+        };
         if bytes < FIRST_LOOK {
             return Err(Error::invalid(
                 "stream-battery: bytes",
                 format!("must be at least 2^25 (the first look), got {bytes}"),
             ));
         }
-        Ok(StreamBattery { bytes })
+        Ok(StreamBattery {
+            bytes,
+            accumulators,
+        })
     }
 }
 
@@ -269,7 +291,11 @@ impl Check for StreamBattery {
     }
 
     fn params(&self) -> BTreeMap<String, serde_json::Value> {
-        BTreeMap::from([("bytes".to_string(), self.bytes.into())])
+        let mut p = BTreeMap::from([("bytes".to_string(), self.bytes.into())]);
+        if let Some(ids) = &self.accumulators {
+            p.insert("accumulators".to_string(), ids.join("/").into());
+        }
+        p
     }
 
     fn words_needed(&self) -> u64 {
@@ -288,7 +314,10 @@ impl Check for StreamBattery {
         };
         let bits = input.generator.bits();
         let total = self.bytes / wb;
-        let mut accs = stream::battery(bits);
+        let mut accs = match &self.accumulators {
+            None => stream::battery(bits),
+            Some(ids) => stream::registry::build(ids, bits),
+        };
         let labels: Vec<String> = accs.iter().map(|a| stream::label(a.as_ref())).collect();
         let bands = input.bands;
         let mut words = 0u64;

@@ -1,10 +1,11 @@
-//! `list`: every generator, check, profile and sampler, from their registries — as text, or
+//! `list`: every generator, check, stream accumulator, profile and sampler, from their registries — as text, or
 //! (`--markdown`) as the README's catalog tables, which a test keeps in step with the rows.
 
 use super::output;
 use crate::cmd::args::ListArgs;
 use rngharness::Result;
 use rngharness::check;
+use rngharness::check::stream::registry::ACCUMULATORS;
 use rngharness::generator::GENERATORS;
 use rngharness::generator::hash::{HASHES, RASTER_INPUTS};
 use rngharness::generator::stream::FORMAT_NAMES;
@@ -47,6 +48,14 @@ fn text() -> Result<String> {
     for c in check::catalog() {
         let _ = writeln!(out, "  {:<14} {}", c.id, c.description);
         let _ = writeln!(out, "  {:<14}   params: {}", "", c.params);
+    }
+    let _ = writeln!(
+        out,
+        "\nstream accumulators (run --until SIZE --accumulators [+]ID[,...]; * = default):"
+    );
+    for e in ACCUMULATORS {
+        let id = format!("{}{}", e.id, if e.default { " *" } else { "" });
+        let _ = writeln!(out, "  {id:<18} {}", e.description);
     }
     let _ = writeln!(out, "\nprofiles (--profile NAME):");
     for (name, _) in profile::BUILT_IN {
@@ -135,6 +144,18 @@ fn markdown() -> Result<String> {
             c.id,
             cell(c.description),
             cell(c.params)
+        );
+    }
+    let _ = writeln!(out, "\n#### Stream accumulators\n");
+    let _ = writeln!(out, "| accumulator | what | in the default battery |");
+    let _ = writeln!(out, "| --- | --- | --- |");
+    for e in ACCUMULATORS {
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} |",
+            e.id,
+            cell(e.description),
+            if e.default { "yes" } else { "no" }
         );
     }
     let _ = writeln!(out, "\n#### Profiles\n");

@@ -26,24 +26,13 @@ pub mod bitcount;
 pub mod drive;
 pub mod frequency;
 pub mod rank;
+pub mod registry;
 pub mod weight;
 
 pub use api::{Accumulator, label};
 
-/// The progressive battery for words of `bits` bits (8, 16, 32 or 64).
+/// The progressive battery for words of `bits` bits (8, 16, 32 or 64): the default ids of
+/// [`registry::ACCUMULATORS`], in its order.
 pub fn battery(bits: u32) -> Vec<Box<dyn Accumulator>> {
-    let mut v: Vec<Box<dyn Accumulator>> = vec![
-        Box::new(rank::FoldRank::new(bits, 1, rank::ROWS)),
-        Box::new(rank::FoldRank::strided(bits, 8.min(bits), rank::ROWS, 8)),
-        Box::new(weight::WeightTuples::new(bits)),
-        Box::new(frequency::Frequency::new(bits, frequency::Lane::Top)),
-        Box::new(bitcount::BitCount::new(bits)),
-    ];
-    if bits > 8 {
-        v.insert(
-            4,
-            Box::new(frequency::Frequency::new(bits, frequency::Lane::LowByte)),
-        );
-    }
-    v
+    registry::build(&registry::default_ids(), bits)
 }
