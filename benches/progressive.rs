@@ -107,6 +107,7 @@ fn main() {
             until: Until::Bytes(until),
             keep_going: true,
             parallel: true,
+            accumulators: None,
         };
         let (c0, t0) = (cpu_seconds(), Instant::now());
         let saved = SavedRun::new(&plan, &overrides, &opts);

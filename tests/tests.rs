@@ -47,6 +47,7 @@ mod shard;
 mod shard_progressive;
 mod spectral;
 mod stream_battery;
+mod stream_registry;
 mod streams;
 mod tables;
 mod theory;

@@ -420,6 +420,18 @@ pub struct RunArgs {
     /// With `--until`: go on past the first failure.
     #[arg(long, requires = "until")]
     pub keep_going: bool,
+    /// With `--until`: the streaming checks to run, from `rngharness list`'s stream
+    /// accumulators. `+ID` adds one to the default battery, `-ID` takes one out, a list that
+    /// opens with a bare `ID` replaces the battery, `all` chooses every one. Repeatable; the
+    /// choice is recorded in the report and the checkpoint state.
+    #[arg(
+        long,
+        visible_alias = "stream",
+        value_name = "[+]ID[,ID...]",
+        requires = "until",
+        allow_hyphen_values = true
+    )]
+    pub accumulators: Vec<String>,
     /// Go on with an interrupted progressive run from the state its last checkpoint wrote
     /// (`REPORT.state.json` beside its report): same sources, seed, length and bands; the
     /// report is written where the first run's went (or to `--json`).

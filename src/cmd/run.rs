@@ -13,6 +13,7 @@ use super::plan::load_scene;
 use super::progress::Bar;
 use crate::cmd::args::{Correction, FailOn, RunArgs};
 use rngharness::check::Progress;
+use rngharness::check::stream::registry;
 use rngharness::generator::stream;
 use rngharness::profile::{self, Profile};
 use rngharness::report::progression::{self, Checkpoint};
@@ -43,6 +44,18 @@ pub fn command(args: &RunArgs) -> Result<u8> {
         jobs: args.console.jobs,
         shard: args.shard.clone(),
     };
+    if args.resume.is_some() && !args.accumulators.is_empty() {
+        return Err(Error::invalid(
+            "run --accumulators",
+            "a resumed run goes on with the accumulators its state records: drop the flag",
+        ));
+    }
+    let accumulators = (!args.accumulators.is_empty())
+        .then(|| {
+            registry::resolve(&args.accumulators, "run --accumulators")
+                .map(|ids| ids.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+        })
+        .transpose()?;
     let resumed = args.resume.as_deref().map(read_saved).transpose()?;
     let (overrides, progressive) = match &resumed {
         Some(saved) => {
@@ -60,6 +73,7 @@ pub fn command(args: &RunArgs) -> Result<u8> {
                         until: progressive::Until::parse(u)?,
                         keep_going: args.keep_going,
                         parallel: args.console.jobs != Some(1),
+                        accumulators: accumulators.clone(),
                     })
                 })
                 .transpose()?;

@@ -33,6 +33,10 @@ pub struct Progression {
     /// report, the checkpoints merged and why.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub substream: Option<Substream>,
+    /// The streaming checks chosen with `--accumulators` (registered ids, in battery order);
+    /// absent when the run used the default battery.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accumulators: Option<Vec<String>>,
 }
 
 /// Where a progressive shard's words come from, so its share is disjoint from the others'.

@@ -68,7 +68,7 @@ impl Until {
 }
 
 /// What a progressive run is asked to do.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Options {
     /// How far.
     pub until: Until,
@@ -76,6 +76,9 @@ pub struct Options {
     pub keep_going: bool,
     /// Feed the checks on the worker pool (else on the calling thread).
     pub parallel: bool,
+    /// `--accumulators`: the streaming checks chosen, registered ids in registry order
+    /// ([`crate::check::stream::registry::resolve`]); `None`: the default battery.
+    pub accumulators: Option<Vec<String>>,
 }
 
 /// A progressive run's state at a checkpoint: enough to go on from there (`run --resume`)
@@ -116,6 +119,10 @@ pub struct SavedRun {
     /// `--shard INDEX/COUNT` of a sharded progressive run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<String>,
+    /// `--accumulators`: the streaming checks chosen (registered ids); absent for the
+    /// default battery.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accumulators: Option<Vec<String>>,
 }
 
 impl SavedRun {
@@ -140,6 +147,7 @@ impl SavedRun {
                 (a, c.to_string())
             }),
             shard: o.shard.clone(),
+            accumulators: opts.accumulators.clone(),
         }
     }
 
@@ -170,6 +178,7 @@ impl SavedRun {
             until: self.until_bytes.map_or(Until::Fail, Until::Bytes),
             keep_going: self.keep_going,
             parallel: true,
+            accumulators: self.accumulators.clone(),
         };
         Ok((o, opts))
     }

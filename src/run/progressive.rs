@@ -9,6 +9,11 @@
 //! checks consume the previous block on the worker pool, so generation and testing overlap on
 //! two cores. Memory is independent of the length: the blocks and the accumulators' counts.
 //!
+//! The accumulators are the default battery ([`stream::battery`]) or those chosen with
+//! `--accumulators` ([`Options::accumulators`], ids of [`stream::registry`]); a choice is
+//! recorded in the row's [`Progression::accumulators`] and the saved run, so a resume builds
+//! the same ones and a merge refuses shards of different choices.
+//!
 //! Checkpoints are at 2^25, 2^26, … bytes (PractRand's lengths), and at the `--until`
 //! length or the end of a finite stream when those are not a power of two. A run stops after
 //! the first checkpoint where a check FAILs, unless `--keep-going`; a check's row in the
@@ -72,7 +77,7 @@ pub fn run_source(
     let seedable = source.spec.is_seedable();
     let wb = word_bytes(&spec, g.as_ref())? as u64;
     let bits = g.bits();
-    let mut accs = stream::battery(bits);
+    let mut accs = chosen(opts.accumulators.as_deref(), bits, "run --accumulators")?;
     let labels: Vec<String> = accs.iter().map(|a| stream::label(a.as_ref())).collect();
     let bands = plan.gate.bands;
     let mut limit_words = match opts.until {
@@ -117,6 +122,7 @@ pub fn run_source(
             checkpoints: Vec::new(),
             seconds: 0.0,
             substream,
+            accumulators: opts.accumulators.clone(),
         }),
     };
     let t0 = Instant::now();
@@ -216,6 +222,35 @@ pub fn run_source(
     Ok(row)
 }
 
+/// The accumulators of a choice (`None`: the default battery) for words of `bits` bits; an
+/// error naming `what` and an id that is not registered.
+fn chosen(ids: Option<&[String]>, bits: u32, what: &str) -> Result<Vec<Box<dyn Accumulator>>> {
+    match ids {
+        None => Ok(stream::battery(bits)),
+        Some(ids) => stream::registry::build_named(ids, bits, what),
+    }
+}
+
+/// The ids a recorded choice stands for (`None`: the default battery's), to compare choices
+/// written either way.
+fn resolved(ids: Option<&[String]>) -> Vec<String> {
+    match ids {
+        Some(ids) => ids.to_vec(),
+        None => stream::registry::default_ids()
+            .into_iter()
+            .map(String::from)
+            .collect(),
+    }
+}
+
+/// A choice of accumulators as a message names it.
+fn choice_text(ids: Option<&[String]>) -> String {
+    match ids {
+        None => "the default battery".to_string(),
+        Some(ids) => format!("`{}`", ids.join(",")),
+    }
+}
+
 /// Put shard `i`'s generator at its substream: a seeded built-in with a jump reads the run
 /// seed's stream from word i·share (exactly where a single run of the whole length would
 /// be); one without gets a seed derived from (run seed, shard); a file was opened at its
@@ -274,12 +309,27 @@ fn resume(
             saved.current.spec
         )));
     }
+    let recorded = saved
+        .current
+        .progression
+        .as_ref()
+        .and_then(|p| p.accumulators.as_deref());
+    if resolved(recorded) != resolved(saved.run.accumulators.as_deref()) {
+        return Err(bad(format!(
+            "the saved checkpoint's row ran {} but its run asks for {}",
+            choice_text(recorded),
+            choice_text(saved.run.accumulators.as_deref())
+        )));
+    }
     if saved.states.len() != accs.len() || saved.states.iter().zip(labels).any(|((l, _), m)| l != m)
     {
-        return Err(bad(
-            "the saved checkpoint was written by another streaming battery (another version)"
-                .to_string(),
-        ));
+        let saved_labels: Vec<&str> = saved.states.iter().map(|(l, _)| l.as_str()).collect();
+        return Err(bad(format!(
+            "the saved checkpoint holds the accumulators `{}`, not the `{}` this run builds \
+             (another choice, or another version)",
+            saved_labels.join(", "),
+            labels.join(", ")
+        )));
     }
     for (a, (_, st)) in accs.iter_mut().zip(&saved.states) {
         a.restore(st)?;
@@ -471,7 +521,20 @@ pub fn merge_shards(rows: &[&GeneratorReport], bands: &Bands) -> Result<Generato
             g0.spec
         )));
     }
-    let mut accs = stream::battery(g0.bits);
+    let choice = progs[0].accumulators.as_deref();
+    if let Some(k) = progs
+        .iter()
+        .position(|p| resolved(p.accumulators.as_deref()) != resolved(choice))
+    {
+        return Err(refuse(format!(
+            "`{}`: shard 0 ran {} but shard {k} ran {}: merge shards of one choice of \
+             accumulators",
+            g0.spec,
+            choice_text(choice),
+            choice_text(progs[k].accumulators.as_deref())
+        )));
+    }
+    let mut accs = chosen(choice, g0.bits, "merge")?;
     let labels: Vec<String> = accs.iter().map(|a| stream::label(a.as_ref())).collect();
     let p0 = progs[0];
     let mut row = GeneratorReport {
@@ -487,13 +550,14 @@ pub fn merge_shards(rows: &[&GeneratorReport], bands: &Bands) -> Result<Generato
             checkpoints: Vec::new(),
             seconds: progs.iter().map(|p| p.seconds).sum(),
             substream: None,
+            accumulators: p0.accumulators.clone(),
         }),
         ..g0.clone()
     };
     let mut kept: Vec<Option<(Outcome, bool)>> = vec![None; accs.len()];
     let mut stopped_early = false;
     for j in 0..common {
-        accs = stream::battery(g0.bits);
+        accs = chosen(choice, g0.bits, "merge")?;
         for (k, p) in progs.iter().enumerate() {
             let states = p.checkpoints[j].states.as_ref().ok_or_else(|| {
                 refuse(format!(
