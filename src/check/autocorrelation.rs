@@ -32,8 +32,10 @@
 //! `run --until SIZE --accumulators +autocorrelation`): every bit of each word (s = the word's
 //! width), lags 1 … [`STREAM_LAGS`] = 32, blocks of [`BLOCK`] words; the state is the 32 lag
 //! sums, the blocks counted and the words of the block in progress, so the same words give
-//! bitwise the same state however they are cut. The law above is exact at every checkpoint
-//! from the first complete block (before it: *not run*). Calibration: over 300 seeds each of
+//! bitwise the same state however they are cut. The law above is exact from the first complete
+//! block (before it: *not run*); a lag's binomial tails are computed exactly to m/4 = 1e10
+//! (≈ 6·10^8 64-bit words, 5 GB) and from the normal limit beyond (error of order 4/m for
+//! p = ½, [`lag_pvalue`]), so a long progressive run is judged at every checkpoint. Calibration: over 300 seeds each of
 //! xoshiro256++ and SplitMix64 (64-bit words) and PCG32 (32-bit), 2^18 words a seed, the
 //! two-sided p (twice the smaller tail, Šidák over 32 lags, capped at ½ — a discrete statistic)
 //! has false-alarm rates 0.007/0.047/0.087, 0.013/0.063/0.110 and 0.007/0.040/0.107 at
@@ -51,6 +53,7 @@ use super::stream::api::{Accumulator, add_counts, count_from, counts_from, count
 use crate::generator::draw::stream_words;
 use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
+use crate::stats::special::ln_erfc;
 use crate::stats::{Bands, PValue, discrete, pvalue::sidak};
 use crate::tally::Tally;
 use crate::{Error, Result};
@@ -132,6 +135,27 @@ pub fn add_lag_sums(chunks: &[u64], bits: u64, lags: u32, sums: &mut [u64]) {
     }
 }
 
+/// Above this variance m/4 the binomial routine's regime ends ([`discrete::binomial_pvalue`]
+/// supports n·p·(1−p) ≤ 1e10) and the lag's tails come from the normal limit.
+const NORMAL_ABOVE: f64 = 1e10;
+
+/// Both tails of A ~ Binomial(m, ½) at `a`: exact to m/4 = 1e10 (≈ 6·10^8 words of 64 bits
+/// a lag), then the normal limit with continuity correction, whose error for p = ½ (no skew:
+/// the Edgeworth term of order 1/√(m/4) vanishes) is of order 4/m < 1e-10 in each tail.
+fn lag_pvalue(m: u64, a: u64) -> Result<PValue> {
+    let var = m as f64 / 4.0;
+    if var <= NORMAL_ABOVE {
+        return discrete::binomial_pvalue(m, 0.5, a);
+    }
+    let (mean, sd) = (m as f64 / 2.0, var.sqrt());
+    let z_hi = (a as f64 - 0.5 - mean) / sd;
+    let z_lo = (a as f64 + 0.5 - mean) / sd;
+    let ln2 = std::f64::consts::LN_2;
+    let sf = ln_erfc(z_hi / std::f64::consts::SQRT_2) - ln2;
+    let cdf = ln_erfc(-z_lo / std::f64::consts::SQRT_2) - ln2;
+    Ok(PValue::from_discrete_tails(sf, cdf))
+}
+
 /// The lag whose A_d is least likely (the smaller binomial tail), that tail, and every lag's
 /// z-score, for lag sums `sums` (A_1 … A_D) over `blocks` blocks of `block_bits` bits each.
 fn worst_lag(sums: &[u64], blocks: u64, block_bits: u64) -> Result<(usize, PValue, Vec<f64>)> {
@@ -139,7 +163,7 @@ fn worst_lag(sums: &[u64], blocks: u64, block_bits: u64) -> Result<(usize, PValu
     let mut z = Vec::with_capacity(sums.len());
     for (i, &a) in sums.iter().enumerate() {
         let m = blocks * (block_bits - (i as u64 + 1));
-        let p = discrete::binomial_pvalue(m, 0.5, a)?;
+        let p = lag_pvalue(m, a)?;
         z.push((a as f64 - m as f64 / 2.0) / (m as f64 / 4.0).sqrt());
         if worst.is_none_or(|(_, w)| p.ln_min_tail() < w.ln_min_tail()) {
             worst = Some((i, p));
@@ -487,6 +511,28 @@ impl Accumulator for AutocorrelationAccumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_normal_limit_meets_the_binomial_at_its_bound() {
+        // Just inside the binomial routine's regime, the normal limit agrees with it to far
+        // below the bands' resolution, at the centre and 5 sd out.
+        let m = 39_999_000_000u64;
+        let sd = (m as f64 / 4.0).sqrt();
+        for off in [0.0, 1.0, -3.0, 5.0, -5.0] {
+            let a = (m as f64 / 2.0 + off * sd) as u64;
+            let exact = discrete::binomial_pvalue(m, 0.5, a).unwrap();
+            let (mean, ln2) = (m as f64 / 2.0, std::f64::consts::LN_2);
+            let sf = ln_erfc((a as f64 - 0.5 - mean) / sd / std::f64::consts::SQRT_2) - ln2;
+            let cdf = ln_erfc(-(a as f64 + 0.5 - mean) / sd / std::f64::consts::SQRT_2) - ln2;
+            let normal = PValue::from_discrete_tails(sf, cdf);
+            let (e, n) = (exact.ln_min_tail(), normal.ln_min_tail());
+            assert!((e - n).abs() < 1e-4 * e.abs().max(1.0), "{off}: {e} {n}");
+        }
+        // Beyond it, the lag's p-value is the normal one (not an error).
+        let m = 1u64 << 40;
+        assert!(lag_pvalue(m, m / 2).is_ok());
+        assert!(lag_pvalue(m, m / 2 + (1 << 22)).unwrap().ln_min_tail() < -20.0);
+    }
 
     #[test]
     fn lag_sums_match_a_bit_by_bit_count() {
