@@ -303,27 +303,41 @@ fn rect_probability(
 impl Grid {
     /// A grid of `na` × `nb` cells whose a edges split the pdf's a-marginal into equal
     /// probabilities. Errors when the pdf integrates to 0 or is not finite.
-    pub fn new(pdf: &dyn Fn(&Point) -> f64, domain: Domain, na: usize, nb: usize) -> Result<Grid> {
+    pub fn new(
+        pdf: &(dyn Fn(&Point) -> f64 + Sync),
+        domain: Domain,
+        na: usize,
+        nb: usize,
+    ) -> Result<Grid> {
         let rect =
             |a: (f64, f64), b: (f64, f64)| rect_probability(pdf, &domain, a, b, EDGE_TOLERANCE).0;
         Self::from_probability(&rect, domain, na, nb)
     }
 
     /// [`Grid::new`] for a law whose chart rectangles' probabilities are known exactly
-    /// (`prob(a, b)` = J·∫∫ pdf over [a0, a1] × [b0, b1]; a tabulated pdf).
+    /// (`prob(a, b)` = J·∫∫ pdf over [a0, a1] × [b0, b1]; a tabulated pdf). The strips'
+    /// integrals and the edges' bisections run in parallel (each is independent of the others;
+    /// the strips are summed in order afterwards), so the grid is the serial loops', bit for bit.
     pub fn from_probability(
-        prob: &dyn Fn((f64, f64), (f64, f64)) -> f64,
+        prob: &(dyn Fn((f64, f64), (f64, f64)) -> f64 + Sync),
         domain: Domain,
         na: usize,
         nb: usize,
     ) -> Result<Grid> {
+        use rayon::prelude::*;
+        let strips: Vec<f64> = (0..EDGE_STRIPS)
+            .into_par_iter()
+            .map(|k| {
+                let a0 = k as f64 / EDGE_STRIPS as f64;
+                let a1 = (k + 1) as f64 / EDGE_STRIPS as f64;
+                prob((a0, a1), (0.0, 1.0))
+            })
+            .collect();
         let mut cum = Vec::with_capacity(EDGE_STRIPS + 1);
         cum.push(0.0);
         let mut acc = 0.0;
-        for k in 0..EDGE_STRIPS {
-            let a0 = k as f64 / EDGE_STRIPS as f64;
-            let a1 = (k + 1) as f64 / EDGE_STRIPS as f64;
-            acc += prob((a0, a1), (0.0, 1.0));
+        for p in strips {
+            acc += p;
             cum.push(acc);
         }
         if !(acc.is_finite() && acc > 0.0) {
@@ -335,25 +349,30 @@ impl Grid {
                 ),
             ));
         }
+        let inner: Vec<f64> = (1..na)
+            .into_par_iter()
+            .map(|i| {
+                let target = acc * i as f64 / na as f64;
+                let k = cum.partition_point(|&c| c < target).clamp(1, EDGE_STRIPS);
+                // Bisect inside the strip on the integral from its start (a peaked lobe puts
+                // most of its mass in a few strips, where interpolation would be poor).
+                let a_lo = (k - 1) as f64 / EDGE_STRIPS as f64;
+                let (mut lo, mut hi) = (a_lo, k as f64 / EDGE_STRIPS as f64);
+                for _ in 0..EDGE_BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    let m = cum[k - 1] + prob((a_lo, mid), (0.0, 1.0));
+                    if m < target {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                0.5 * (lo + hi)
+            })
+            .collect();
         let mut a_edges = Vec::with_capacity(na + 1);
         a_edges.push(0.0);
-        for i in 1..na {
-            let target = acc * i as f64 / na as f64;
-            let k = cum.partition_point(|&c| c < target).clamp(1, EDGE_STRIPS);
-            // Bisect inside the strip on the integral from its start (a peaked lobe puts
-            // most of its mass in a few strips, where interpolation would be poor).
-            let a_lo = (k - 1) as f64 / EDGE_STRIPS as f64;
-            let (mut lo, mut hi) = (a_lo, k as f64 / EDGE_STRIPS as f64);
-            for _ in 0..EDGE_BISECTIONS {
-                let mid = 0.5 * (lo + hi);
-                let m = cum[k - 1] + prob((a_lo, mid), (0.0, 1.0));
-                if m < target {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            let e = 0.5 * (lo + hi);
+        for e in inner {
             let last = *a_edges.last().expect("not empty");
             // Keep edges strictly increasing (a double edge would make an empty cell).
             a_edges.push(if e > last { e } else { last + 1e-9 });
@@ -804,7 +823,7 @@ mod wide_tests {
             }
         };
         let square = |_: &Point| 1.0;
-        let cases: [(&dyn Fn(&Point) -> f64, Domain); 2] =
+        let cases: [(&(dyn Fn(&Point) -> f64 + Sync), Domain); 2] =
             [(&hemi, Domain::hemisphere()), (&square, Domain::Square)];
         for (pdf, domain) in cases {
             let grid = Grid::new(pdf, domain, 17, 23).expect("a grid");
@@ -836,6 +855,17 @@ mod wide_tests {
             );
             let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
             assert_eq!(bits(&aa), bits(&ab));
+            // And every point is in the cell of the plain per-point chart and search.
+            let mut cc = vec![0u32; cells];
+            let mut out = 0u64;
+            for p in &pts {
+                match grid.cell(p) {
+                    Some(c) => cc[c] += 1,
+                    None => out += 1,
+                }
+            }
+            assert_eq!(ca, cc);
+            assert_eq!(wide.0, out);
         }
     }
 }
