@@ -11,8 +11,10 @@
 //! contraction without fast-math flags), so enabling FMA changes no rounding; an explicit
 //! `mul_add` is exact either way; square roots and divisions are correctly rounded at every
 //! width; the vectorizer does not reorder floating-point sums. Every value the wide version
-//! computes is the baseline's, bit for bit (`tests/sampler_wide.rs` compares whole runs of
-//! both).
+//! computes is the baseline's, bit for bit: the `wide_*` unit tests of `sampler::core`,
+//! `sampler::domain`, `sampler::chi2` and `sampler::ks` compare each dispatched loop with the
+//! same loop called directly (so built for the baseline); they mean most in an optimized
+//! build, where the loops are vectorized, and `.ci/run` also runs them with `--release`.
 
 use std::sync::OnceLock;
 

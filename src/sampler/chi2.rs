@@ -823,8 +823,8 @@ mod wide_tests {
             }
         };
         let square = |_: &Point| 1.0;
-        let cases: [(&(dyn Fn(&Point) -> f64 + Sync), Domain); 2] =
-            [(&hemi, Domain::hemisphere()), (&square, Domain::Square)];
+        type Pdf<'a> = &'a (dyn Fn(&Point) -> f64 + Sync);
+        let cases: [(Pdf, Domain); 2] = [(&hemi, Domain::hemisphere()), (&square, Domain::Square)];
         for (pdf, domain) in cases {
             let grid = Grid::new(pdf, domain, 17, 23).expect("a grid");
             let pts: Vec<Point> = (0..20_000)
