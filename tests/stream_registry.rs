@@ -1,14 +1,15 @@
 //! The registry of stream accumulators and the choice of them (`run --until SIZE
 //! --accumulators …`, `stream-battery:accumulators=…`): a choice resolves by its rules, is
 //! recorded in the report and the checkpoint state, survives a resume and a shard merge, and a
-//! bad one is refused by name. The streaming forms of autocorrelation, runs and hwd: exact
+//! bad one is refused by name. The streaming forms of autocorrelation, runs, hwd and weight
+//! distribution: exact
 //! (the state does not depend on how the stream is cut, a restored state goes on as the
 //! uninterrupted one, absorbed states sum), judged both ways, calibrated under the null.
 
 use crate::common::{bin, run_in, stderr};
 use rngharness::check::stream::registry::{self, ACCUMULATORS};
 use rngharness::check::stream::{self, Accumulator};
-use rngharness::check::{autocorrelation, hwd, runs};
+use rngharness::check::{autocorrelation, hwd, runs, weight_distribution};
 use rngharness::generator::Seed;
 use rngharness::outcome::Verdict;
 use rngharness::spec::GeneratorSpec;
@@ -545,6 +546,69 @@ fn the_new_streaming_forms_are_exact() {
     assert_eq!(got, sums);
 }
 
+#[test]
+fn the_streaming_weight_distribution_is_exact_and_the_fixed_checks() {
+    let w64 = words("xoshiro256++", 7, 3 << 16);
+    let w32 = words("pcg32", 7, 3 << 16);
+    let w8 = words("low=8@randu", 7, 3 << 16);
+    assert_exact(weight_distribution::accumulator, 64, &w64, &["counts"]);
+    assert_exact(weight_distribution::accumulator, 32, &w32, &["counts"]);
+    assert_exact(weight_distribution::accumulator, 8, &w8, &["counts"]);
+    // Over the same words (768 groups of 256, r = 0, [0, 1/8)) the fixed check's statistic,
+    // cells and p-value are the streaming form's.
+    for (spec, bits) in [("xoshiro256++", 64), ("pcg32", 32), ("low=8@randu", 8)] {
+        let w = words(spec, 7, 3 << 16);
+        let mut a = weight_distribution::accumulator(bits);
+        a.feed(&w);
+        let streamed = a.evaluate(&Bands::default());
+        let c = rngharness::check::build(
+            "weight-distribution",
+            &rngharness::check::CheckParams::parse("weight-distribution:n=768")
+                .unwrap()
+                .1,
+        )
+        .unwrap();
+        let s = GeneratorSpec::parse(spec).unwrap();
+        let mut g = s.build(Seed::Exact(7)).unwrap();
+        let mut input = rngharness::check::CheckInput {
+            spec: &s,
+            generator: g.as_mut(),
+            seed: Some(7),
+            run_samples: c.words_needed(),
+            bands: Bands::default(),
+            progress: &rngharness::check::NoProgress,
+        };
+        let fixed = c.run(&mut input).unwrap();
+        assert_eq!(streamed.statistic, fixed.statistic, "{spec}");
+        assert_eq!(streamed.p_value, fixed.p_value, "{spec}");
+        assert_eq!(streamed.verdict, fixed.verdict, "{spec}");
+        for f in ["cells", "df", "groups", "mean_w"] {
+            assert_eq!(streamed.figures.get(f), fixed.figures.get(f), "{spec} {f}");
+        }
+        assert_eq!(streamed.samples, fixed.samples);
+    }
+}
+
+#[test]
+fn the_streaming_weight_distribution_passes_good_words_and_fails_known_bad_ones() {
+    let make = weight_distribution::accumulator;
+    let good64 = words("xoshiro256++", 1, 1 << 20);
+    let good32 = words("pcg32", 1, 1 << 20);
+    assert_eq!(judge(make, 64, &good64).verdict, Verdict::Pass);
+    assert_eq!(judge(make, 32, &good32).verdict, Verdict::Pass);
+    // RANDU's low byte: its top three bits (bits 7 … 5) have period 2^8, which divides 256,
+    // so every group has the same weight.
+    let bad = judge(make, 8, &words("low=8@randu", 1, 1 << 18));
+    assert_eq!(bad.verdict, Verdict::Fail, "{bad:?}");
+    // Below 100 complete groups it is not run, with the reason.
+    let short = judge(make, 64, &good64[..100 * 256 - 1]);
+    match &short.verdict {
+        Verdict::NotRun { reason } => assert!(reason.contains("100 complete groups"), "{reason}"),
+        v => panic!("{v:?}"),
+    }
+    assert_eq!(short.samples, 100 * 256 - 1);
+}
+
 /// One accumulator's outcome on `w`.
 fn judge(
     make: fn(u32) -> Box<dyn Accumulator>,
@@ -694,10 +758,19 @@ fn the_new_streaming_forms_are_calibrated_fast_subset() {
         true,
     );
     calibrate("hwd", hwd::accumulator, 32, "pcg32", 24, 1_700_000, true);
+    calibrate(
+        "weight-dist",
+        weight_distribution::accumulator,
+        64,
+        "xoshiro256++",
+        80,
+        1 << 18,
+        true,
+    );
 }
 
 #[test]
-#[ignore = "the streaming autocorrelation, runs and hwd over 200+ seeds (a minute in release): cargo test --release --test tests stream_registry -- --ignored --nocapture"]
+#[ignore = "the streaming autocorrelation, runs, hwd and weight distribution over 200+ seeds (a minute in release): cargo test --release --test tests stream_registry -- --ignored --nocapture"]
 fn the_new_streaming_forms_calibration_table() {
     for spec in ["xoshiro256++", "splitmix64"] {
         calibrate(
@@ -711,6 +784,15 @@ fn the_new_streaming_forms_calibration_table() {
         );
         calibrate("runs", runs::accumulator, 64, spec, 300, 1 << 18, true);
         calibrate("hwd", hwd::accumulator, 64, spec, 200, 1 << 22, true);
+        calibrate(
+            "weight-dist",
+            weight_distribution::accumulator,
+            64,
+            spec,
+            300,
+            1 << 20,
+            true,
+        );
     }
     calibrate(
         "autocorrelation",
@@ -723,6 +805,15 @@ fn the_new_streaming_forms_calibration_table() {
     );
     calibrate("runs", runs::accumulator, 32, "pcg32", 300, 1 << 18, true);
     calibrate("hwd", hwd::accumulator, 32, "pcg32", 200, 1 << 21, true);
+    calibrate(
+        "weight-dist",
+        weight_distribution::accumulator,
+        32,
+        "pcg32",
+        300,
+        1 << 20,
+        true,
+    );
     // The other optional accumulators, streaming forms of families calibrated at fixed size.
     use rngharness::check::{fpf, gap16, random_walk, sum_collector};
     calibrate(

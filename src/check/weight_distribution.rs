@@ -35,6 +35,16 @@
 //! groups: p ≈ 1e-80 (ANSI C there only 1e-2.4; at 2^16 groups 1e-243). Their full words,
 //! MINSTD's, xorshift32's and LFib(607, 273)'s pass at 2^16 groups of 256.
 //!
+//! **Streaming form** ([`accumulator`], the optional `weight-distribution` of a progressive
+//! run): BigCrush's parameters — groups of k = 256 consecutive whole words (8, 16, 32 or 64
+//! bits, r = 0), the interval [0, 1/8) (the top three bits zero, p = 1/8 exactly at every
+//! width) — with the k + 1 counts of W and the group in progress (its weight and length) as
+//! the state. Judged on every group complete so far by the same pooled X² and the same
+//! two-sided p as the fixed check, so over the same words the counts, X² and p are the fixed
+//! check's (`tests/stream_registry.rs`). *Not run* below [`STREAM_MIN_GROUPS`] groups (the
+//! fixed check's least n; 1000 groups pool into about 20 cells expecting ≥ 5).
+//! Calibration: see `docs/calibration.md` (`tests/stream_registry.rs`, `--ignored`).
+//!
 //! References: P. L'Ecuyer and R. Simard, TestU01 user's guide, `svaria_WeightDistrib` (and
 //! BigCrush, which runs it with k = 256, α = 0, β = 1/8 at several r); P. L'Ecuyer and
 //! R. Simard, *ACM Trans. Math. Softw.* 33(4) (2007), §6.
@@ -42,6 +52,7 @@
 use super::api::{Check, CheckInfo, CheckInput, Counted, Split, boxed, count_then_judge};
 use super::bits::Bits;
 use super::params::CheckParams;
+use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
 use crate::generator::draw::stream_words;
 use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
@@ -196,13 +207,14 @@ impl WeightCheck {
 
     fn judge_tally(
         &self,
-        keys: &Bits,
+        key_bits: u32,
+        bits: String,
         width: u64,
         tally: &Tally,
         bands: &crate::stats::Bands,
     ) -> Result<Outcome> {
         super::chi_square::check_cells(self.id(), tally, self.k + 1)?;
-        let p = width as f64 / 2f64.powi(keys.key_bits as i32);
+        let p = width as f64 / 2f64.powi(key_bits as i32);
         let expected: Vec<f64> = binomial_pmf(self.k, p)
             .iter()
             .map(|&q| q * tally.units as f64)
@@ -236,7 +248,7 @@ impl WeightCheck {
             .figure("chi2", x)
             .figure("df", df)
             .figure("cells", obs.len())
-            .figure("bits", keys.describe(2));
+            .figure("bits", bits);
         o.statistic = Some(Statistic {
             name: "chi2".into(),
             value: x,
@@ -288,7 +300,149 @@ impl Check for WeightCheck {
             Ok(x) => x,
             Err(skipped) => return Ok(*skipped),
         };
-        self.judge_tally(&keys, width, tally, &input.bands)
+        self.judge_tally(keys.key_bits, keys.describe(2), width, tally, &input.bands)
+    }
+}
+
+/// Groups the streaming form needs before it is judged (as the fixed check's least `n`).
+pub const STREAM_MIN_GROUPS: u64 = 100;
+
+/// Words per group of the streaming form (BigCrush's k).
+const STREAM_K: u64 = 256;
+
+/// The streaming form (module docs): groups of 256 whole words, the interval [0, 1/8); the
+/// group in progress is part of the state and is dropped by [`Accumulator::absorb`].
+pub struct WeightAccumulator {
+    bits: u32,
+    /// Groups by weight W = 0 ..= k.
+    counts: Vec<u64>,
+    /// Weight of the group in progress.
+    w: u64,
+    /// Words of the group in progress.
+    in_group: u64,
+    words: u64,
+}
+
+/// The streaming form for words of `bits` bits (8, 16, 32 or 64).
+pub fn accumulator(bits: u32) -> Box<dyn Accumulator> {
+    Box::new(WeightAccumulator {
+        bits,
+        counts: vec![0; STREAM_K as usize + 1],
+        w: 0,
+        in_group: 0,
+        words: 0,
+    })
+}
+
+impl WeightAccumulator {
+    /// The keys in [0, 1/8): those below 2^(bits − 3).
+    fn width(&self) -> u64 {
+        1u64 << (self.bits - 3)
+    }
+}
+
+impl Accumulator for WeightAccumulator {
+    fn id(&self) -> &'static str {
+        "weight-distribution"
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        BTreeMap::from([
+            ("k".to_string(), STREAM_K.into()),
+            ("a".to_string(), 0.into()),
+            ("b".to_string(), 1.into()),
+            ("d".to_string(), 8.into()),
+        ])
+    }
+
+    fn feed(&mut self, words: &[u64]) {
+        self.words += words.len() as u64;
+        let width = self.width();
+        let (mut w, mut in_group) = (self.w, self.in_group);
+        for &x in words {
+            w += u64::from(x < width);
+            in_group += 1;
+            if in_group == STREAM_K {
+                self.counts[w as usize] += 1;
+                (w, in_group) = (0, 0);
+            }
+        }
+        (self.w, self.in_group) = (w, in_group);
+    }
+
+    fn words(&self) -> u64 {
+        self.words
+    }
+
+    fn evaluate(&self, bands: &crate::stats::Bands) -> Outcome {
+        let groups: u64 = self.counts.iter().sum();
+        if groups < STREAM_MIN_GROUPS {
+            return Outcome::not_run(
+                format!(
+                    "needs {STREAM_MIN_GROUPS} complete groups of {STREAM_K} words, has {groups}"
+                ),
+                self.words,
+            );
+        }
+        let check = WeightCheck {
+            n: groups,
+            k: STREAM_K,
+            a: 0,
+            b: 1,
+            d: 8,
+            r: 0,
+        };
+        let tally = Tally {
+            units: groups,
+            words: self.words,
+            cells: self.counts.clone(),
+            extra: Default::default(),
+        };
+        let bits = format!("the whole {}-bit word", self.bits);
+        match check.judge_tally(self.bits, bits, self.width(), &tally, bands) {
+            Ok(o) => match o.verdict {
+                Verdict::Skipped { reason } => Outcome::not_run(reason, self.words),
+                _ => o,
+            },
+            Err(e) => Outcome::not_run(e.to_string(), self.words),
+        }
+    }
+
+    fn state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "counts": counts_json(&self.counts),
+            "w": self.w.to_string(),
+            "in_group": self.in_group.to_string(),
+            "words": self.words.to_string(),
+        })
+    }
+
+    fn restore(&mut self, s: &serde_json::Value) -> Result<()> {
+        let counts = counts_from(s, "counts", STREAM_K as usize + 1)?;
+        let (w, in_group, words) = (
+            count_from(s, "w")?,
+            count_from(s, "in_group")?,
+            count_from(s, "words")?,
+        );
+        if in_group >= STREAM_K || w > in_group || in_group > words {
+            return Err(Error::invalid(
+                "checkpoint state",
+                "weight-distribution: the group in progress does not fit the words",
+            ));
+        }
+        (self.counts, self.w, self.in_group, self.words) = (counts, w, in_group, words);
+        Ok(())
+    }
+
+    fn absorb(&mut self, s: &serde_json::Value) -> Result<()> {
+        add_counts(
+            &mut self.counts,
+            &counts_from(s, "counts", STREAM_K as usize + 1)?,
+        )?;
+        add_counts(
+            std::slice::from_mut(&mut self.words),
+            &[count_from(s, "words")?],
+        )
     }
 }
 

@@ -133,6 +133,13 @@ pub const ACCUMULATORS: &[Entry] = &[
         build: |bits| Some(crate::check::close_pairs::accumulator(bits)),
         default: false,
     },
+    Entry {
+        id: "weight-distribution",
+        description: "how many of 256 consecutive words fall in [0, 1/8), chi-square against \
+                      Binomial(256, 1/8) (TestU01's WeightDistrib)",
+        build: |bits| Some(crate::check::weight_distribution::accumulator(bits)),
+        default: false,
+    },
 ];
 
 /// The entry of `id`, if registered.
