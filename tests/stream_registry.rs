@@ -770,7 +770,7 @@ fn the_new_streaming_forms_are_calibrated_fast_subset() {
 }
 
 #[test]
-#[ignore = "the streaming autocorrelation, runs, hwd and weight distribution over 200+ seeds (a minute in release): cargo test --release --test tests stream_registry -- --ignored --nocapture"]
+#[ignore = "the streaming autocorrelation, runs and hwd over 200+ seeds (a minute in release): cargo test --release --test tests stream_registry -- --ignored --nocapture"]
 fn the_new_streaming_forms_calibration_table() {
     for spec in ["xoshiro256++", "splitmix64"] {
         calibrate(
@@ -784,15 +784,6 @@ fn the_new_streaming_forms_calibration_table() {
         );
         calibrate("runs", runs::accumulator, 64, spec, 300, 1 << 18, true);
         calibrate("hwd", hwd::accumulator, 64, spec, 200, 1 << 22, true);
-        calibrate(
-            "weight-dist",
-            weight_distribution::accumulator,
-            64,
-            spec,
-            300,
-            1 << 20,
-            true,
-        );
     }
     calibrate(
         "autocorrelation",
@@ -805,15 +796,6 @@ fn the_new_streaming_forms_calibration_table() {
     );
     calibrate("runs", runs::accumulator, 32, "pcg32", 300, 1 << 18, true);
     calibrate("hwd", hwd::accumulator, 32, "pcg32", 200, 1 << 21, true);
-    calibrate(
-        "weight-dist",
-        weight_distribution::accumulator,
-        32,
-        "pcg32",
-        300,
-        1 << 20,
-        true,
-    );
     // The other optional accumulators, streaming forms of families calibrated at fixed size.
     use rngharness::check::{fpf, gap16, random_walk, sum_collector};
     calibrate(
@@ -852,4 +834,20 @@ fn the_new_streaming_forms_calibration_table() {
         1 << 20,
         true,
     );
+}
+
+#[test]
+#[ignore = "the streaming weight distribution over 300 seeds (seconds in release): cargo test --release --test tests stream_registry -- --ignored --nocapture"]
+fn the_streaming_weight_distribution_calibration_table() {
+    for (spec, bits) in [("xoshiro256++", 64), ("splitmix64", 64), ("pcg32", 32)] {
+        calibrate(
+            "weight-dist",
+            weight_distribution::accumulator,
+            bits,
+            spec,
+            300,
+            1 << 20,
+            true,
+        );
+    }
 }

@@ -43,7 +43,10 @@
 //! two-sided p as the fixed check, so over the same words the counts, X² and p are the fixed
 //! check's (`tests/stream_registry.rs`). *Not run* below [`STREAM_MIN_GROUPS`] groups (the
 //! fixed check's least n; 1000 groups pool into about 20 cells expecting ≥ 5).
-//! Calibration: see `docs/calibration.md` (`tests/stream_registry.rs`, `--ignored`).
+//! Calibration: over 300 seeds each of xoshiro256++, SplitMix64 (64-bit words) and PCG32
+//! (32-bit words) at 2^20 words (4096 groups), the p-values are uniform: KS distance 0.044,
+//! 0.056 and 0.030 against the 1e-3 critical value 0.113 (`tests/stream_registry.rs`,
+//! `--ignored`; 80 seeds at 2^18 words by default; `docs/calibration.md`).
 //!
 //! References: P. L'Ecuyer and R. Simard, TestU01 user's guide, `svaria_WeightDistrib` (and
 //! BigCrush, which runs it with k = 256, α = 0, β = 1/8 at several r); P. L'Ecuyer and
