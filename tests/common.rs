@@ -59,3 +59,29 @@ pub fn run_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
 pub fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Start the binary with `args` in `dir`, wait for the progressive run's first checkpoint
+/// state (`r.state.json`, within 60 s), end it with SIGTERM and check it exits 143: the
+/// interrupted run that the resume tests go on with.
+pub fn run_until_first_state_then_term(dir: &std::path::Path, args: &[&str]) {
+    use std::process::Stdio;
+    let mut child = bin()
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let state = dir.join("r.state.json");
+    let t0 = std::time::Instant::now();
+    while !state.exists() {
+        assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let k = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
+}

@@ -428,22 +428,10 @@ fn a_resumed_run_ends_with_the_uninterrupted_report() {
             .unwrap();
     // The same run, killed after its first checkpoint's state is written.
     let dir = tempfile::tempdir().unwrap();
-    let mut child = bin()
-        .args(args)
-        .args(["--json", "r.json"])
-        .current_dir(dir.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let state = dir.path().join("r.state.json");
-    let t0 = std::time::Instant::now();
-    while !state.exists() {
-        assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    signal(&child, "-TERM");
-    assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
+    crate::common::run_until_first_state_then_term(
+        dir.path(),
+        &[&args[..], &["--json", "r.json"]].concat(),
+    );
     let cut: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap()).unwrap();
     let done = cut["generators"][0]["progression"]["checkpoints"]

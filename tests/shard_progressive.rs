@@ -6,10 +6,9 @@
 //! fails after merging, a good one passes; shards that stopped at different checkpoints are
 //! merged over their common prefix; a shard resumes like any progressive run.
 
-use crate::common::{bin, run_in, stderr};
+use crate::common::{run_in, stderr};
 use serde_json::Value;
 use std::path::Path;
-use std::process::Stdio;
 
 fn read(dir: &Path, name: &str) -> Value {
     serde_json::from_slice(&std::fs::read(dir.join(name)).unwrap()).unwrap()
@@ -274,25 +273,7 @@ fn a_killed_shard_resumes_to_the_uninterrupted_shard_report() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let want = read(whole.path(), "r.json");
     let dir = tempfile::tempdir().unwrap();
-    let mut child = bin()
-        .args(&a)
-        .current_dir(dir.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let state = dir.path().join("r.state.json");
-    let t0 = std::time::Instant::now();
-    while !state.exists() {
-        assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let k = std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(k.success());
-    assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
+    crate::common::run_until_first_state_then_term(dir.path(), &a);
     let cut = read(dir.path(), "r.json");
     let done = progression(&cut)["checkpoints"]
         .as_array()

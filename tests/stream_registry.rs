@@ -16,7 +16,6 @@ use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 use serde_json::Value;
 use std::path::Path;
-use std::process::Stdio;
 
 fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
     let mut g = GeneratorSpec::parse(spec)
@@ -299,26 +298,10 @@ fn a_resumed_chosen_battery_ends_with_the_uninterrupted_report() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let want = read(whole.path(), "r.json");
     let dir = tempfile::tempdir().unwrap();
-    let mut child = bin()
-        .args(args)
-        .args(["--json", "r.json"])
-        .current_dir(dir.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let state = dir.path().join("r.state.json");
-    let t0 = std::time::Instant::now();
-    while !state.exists() {
-        assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let k = std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(k.success());
-    assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
+    crate::common::run_until_first_state_then_term(
+        dir.path(),
+        &[&args[..], &["--json", "r.json"]].concat(),
+    );
     let saved = read(dir.path(), "r.state.json");
     assert_eq!(
         saved["run"]["accumulators"],
