@@ -1,15 +1,15 @@
 //! The registry of stream accumulators and the choice of them (`run --until SIZE
 //! --accumulators …`, `stream-battery:accumulators=…`): a choice resolves by its rules, is
 //! recorded in the report and the checkpoint state, survives a resume and a shard merge, and a
-//! bad one is refused by name. The streaming forms of autocorrelation, runs, hwd and weight
-//! distribution: exact
+//! bad one is refused by name. The streaming forms of autocorrelation, runs, hwd, weight
+//! distribution and dft: exact
 //! (the state does not depend on how the stream is cut, a restored state goes on as the
 //! uninterrupted one, absorbed states sum), judged both ways, calibrated under the null.
 
 use crate::common::{bin, run_in, stderr};
 use rngharness::check::stream::registry::{self, ACCUMULATORS};
 use rngharness::check::stream::{self, Accumulator};
-use rngharness::check::{autocorrelation, hwd, runs, weight_distribution};
+use rngharness::check::{autocorrelation, dft, hwd, runs, weight_distribution};
 use rngharness::generator::Seed;
 use rngharness::outcome::Verdict;
 use rngharness::spec::GeneratorSpec;
@@ -592,6 +592,94 @@ fn the_streaming_weight_distribution_passes_good_words_and_fails_known_bad_ones(
     assert_eq!(short.samples, 100 * 256 - 1);
 }
 
+/// The fixed check `spec_text` run on `spec` seeded 7.
+fn fixed_outcome(spec: &str, check: &str) -> rngharness::outcome::Outcome {
+    let (id, params) = rngharness::check::CheckParams::parse(check).unwrap();
+    let c = rngharness::check::build(&id, &params).unwrap();
+    let s = GeneratorSpec::parse(spec).unwrap();
+    let mut g = s.build(Seed::Exact(7)).unwrap();
+    let mut input = rngharness::check::CheckInput {
+        spec: &s,
+        generator: g.as_mut(),
+        seed: Some(7),
+        run_samples: c.words_needed(),
+        bands: Bands::default(),
+        progress: &rngharness::check::NoProgress,
+    };
+    c.run(&mut input).unwrap()
+}
+
+#[test]
+fn the_streaming_dft_is_exact_and_the_fixed_check() {
+    let w64 = words("xoshiro256++", 7, 3 << 16);
+    let w32 = words("pcg32", 7, 3 << 16);
+    assert_exact(dft::accumulator, 64, &w64, &["sums"]);
+    assert_exact(dft::accumulator, 32, &w32, &["sums"]);
+    // Over the same whole blocks (r = 0, every bit, 16 bands) the fixed check's Q and p, to
+    // the fixed point's rounding.
+    for (spec, bits, n) in [("xoshiro256++", 64, 1 << 16), ("pcg32", 32, 1 << 17)] {
+        let w = words(spec, 7, n);
+        let mut a = dft::accumulator(bits);
+        a.feed(&w);
+        let streamed = a.evaluate(&Bands::default());
+        let fixed = fixed_outcome(spec, &format!("dft:n={n},b=16"));
+        let (qs, qf) = (
+            streamed.statistic.as_ref().unwrap().value,
+            fixed.statistic.as_ref().unwrap().value,
+        );
+        assert!(
+            (qs - qf).abs() <= 1e-9 * qf.max(1.0),
+            "{spec}: {qs} vs {qf}"
+        );
+        let (ps, pf) = (streamed.p_value.unwrap().p(), fixed.p_value.unwrap().p());
+        assert!((ps - pf).abs() < 1e-9, "{spec}: {ps} vs {pf}");
+        assert_eq!(streamed.verdict, fixed.verdict, "{spec}");
+        for f in ["df", "blocks", "block_bits", "ordinates_per_band"] {
+            assert_eq!(streamed.figures.get(f), fixed.figures.get(f), "{spec} {f}");
+        }
+        assert_eq!(streamed.samples, n as u64);
+    }
+}
+
+#[test]
+fn the_streaming_dft_passes_good_words_and_fails_known_bad_ones() {
+    let make = dft::accumulator;
+    assert_eq!(
+        judge(make, 64, &words("xoshiro256++", 1, 1 << 17)).verdict,
+        Verdict::Pass
+    );
+    assert_eq!(
+        judge(make, 32, &words("pcg32", 1, 1 << 17)).verdict,
+        Verdict::Pass
+    );
+    // The low byte of a power-of-two LCG: bit k has period 2^(k+1) words, peaks in the
+    // spectrum; and ANSI C's lowest bit packed into words, which alternates.
+    for (spec, bits) in [
+        ("low=8@lcg:m=2^32,a=1664525,c=1013904223", 8),
+        ("fold=1@ansic", 32),
+    ] {
+        let bad = judge(make, bits, &words(spec, 1, 1 << 16));
+        assert_eq!(bad.verdict, Verdict::Fail, "{spec}: {bad:?}");
+    }
+    // The whole words of that LCG pass: its short periods sit in one bit of 32 and spread
+    // over every band alike, which this test cannot see.
+    assert_eq!(
+        judge(
+            make,
+            32,
+            &words("lcg:m=2^32,a=1664525,c=1013904223", 1, 1 << 15)
+        )
+        .verdict,
+        Verdict::Pass
+    );
+    // Below blocks × w = 10^4 it is not run, with the reason.
+    let short = judge(make, 64, &words("xoshiro256++", 1, 128 * 39));
+    match &short.verdict {
+        Verdict::NotRun { reason } => assert!(reason.contains("≥ 10000"), "{reason}"),
+        v => panic!("{v:?}"),
+    }
+}
+
 /// One accumulator's outcome on `w`.
 fn judge(
     make: fn(u32) -> Box<dyn Accumulator>,
@@ -750,6 +838,15 @@ fn the_new_streaming_forms_are_calibrated_fast_subset() {
         1 << 18,
         true,
     );
+    calibrate(
+        "dft",
+        dft::accumulator,
+        64,
+        "xoshiro256++",
+        80,
+        1 << 14,
+        true,
+    );
 }
 
 #[test]
@@ -832,5 +929,13 @@ fn the_streaming_weight_distribution_calibration_table() {
             1 << 20,
             true,
         );
+    }
+}
+
+#[test]
+#[ignore = "the streaming dft over 300 seeds (half a minute in release): cargo test --release --test tests stream_registry -- --ignored --nocapture"]
+fn the_streaming_dft_calibration_table() {
+    for (spec, bits) in [("xoshiro256++", 64), ("splitmix64", 64), ("pcg32", 32)] {
+        calibrate("dft", dft::accumulator, bits, spec, 300, 1 << 16, true);
     }
 }

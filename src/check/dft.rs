@@ -36,6 +36,20 @@
 //! relative to the ordinates, far below the statistic's resolution): ≈ 0.1 – 0.3 µs a word.
 //! Not additive (the band powers are real sums): a sharded run runs it whole in one shard.
 //!
+//! **Streaming form** ([`accumulator`], the optional `dft` of a progressive run, `run --until
+//! SIZE --accumulators +dft`): every bit of each word (s = the word's width), blocks of
+//! [`BLOCK`] words, [`STREAM_BANDS`] = 16 bands, the law above. Its band sums are kept in
+//! fixed point ([`FIXED`]: a block's sum rounded to 2^−32), so they are integers: the same
+//! words give bitwise the same state however they are cut, a resumed run goes on exactly, and
+//! shards' states add exactly. Over whole blocks of the same words it gives the fixed check's
+//! Q to within 1e-9 (`tests/stream_registry.rs`). *Not run* until blocks × w ≥ 10^4 (about
+//! 80 blocks of 64-bit words). Calibration, 300 seeds × 2^16 words each of xoshiro256++,
+//! SplitMix64 (64-bit words) and PCG32 (32-bit): KS distance of the p-values from uniform
+//! 0.070, 0.054, 0.056 against a critical 0.113 at 1e-3 (`tests/stream_registry.rs`,
+//! `--ignored`; 80 seeds by default). What it catches: the low byte of a power-of-two LCG,
+//! ANSI C's lowest bit folded into words. Cost ≈ 0.6 µs a 64-bit word (the portable FFT),
+//! the dearest optional accumulator.
+//!
 //! References: NIST SP 800-22 rev. 1a (2010), §2.6; S.-J. Kim, K. Umeno and A. Hasegawa,
 //! "Corrections of the NIST statistical test suite for randomness" (2004); P. L'Ecuyer and
 //! R. Simard, TestU01 user's guide, `sspectral_Fourier3` (band sums of the periodogram).
@@ -43,9 +57,11 @@
 use super::api::{Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::bits::{Bits, field_or_skip};
 use super::params::CheckParams;
+use super::stream::api::{Accumulator, add_counts, count_from, counts_from, counts_json};
 use crate::generator::draw::stream_words;
 use crate::generator::{BATCH, Generator};
 use crate::outcome::{Outcome, Statistic, Verdict};
+use crate::stats::Bands;
 use crate::{Error, Result};
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
@@ -100,6 +116,37 @@ pub fn equicorrelated_form(z: &[f64], rho: f64) -> f64 {
     let s2: f64 = z.iter().map(|x| x * x).sum();
     let s: f64 = z.iter().sum();
     (s2 - rho * s * s / (1.0 + (m - 1.0) * rho)) / (1.0 - rho)
+}
+
+/// The outcome of the standardised band powers `z` of `blocks` blocks of `l` bits, `w`
+/// ordinates a band: Q over all bands but the last, χ² with B − 1 df (module docs).
+fn judge_bands(z: Vec<f64>, l: u64, w: u64, blocks: u64, bands: &Bands) -> Result<Outcome> {
+    let (var, cov) = band_moments(l, w);
+    let rho = cov / var;
+    let m = z.len() - 1;
+    let q = equicorrelated_form(&z[..m], rho);
+    let p = crate::stats::chi2::pvalue(m as f64, q)?;
+    let (wi, wz) = z
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .map(|(i, &v)| (i, v))
+        .expect("at least two bands");
+    Ok(Outcome {
+        statistic: Some(Statistic {
+            name: "Q".into(),
+            value: q,
+        }),
+        ..Outcome::new(Verdict::Info)
+    }
+    .with_p(p, bands)
+    .figure("df", m)
+    .figure("block_bits", l)
+    .figure("ordinates_per_band", w)
+    .figure("blocks", blocks)
+    .figure("z", &z)
+    .figure("largest_z_band", wi)
+    .figure("largest_z", wz))
 }
 
 impl DftCheck {
@@ -229,39 +276,242 @@ impl Check for DftCheck {
             return Ok(o);
         }
         let n = done as f64;
-        let (var, cov) = band_moments(l, w);
-        let rho = cov / var;
+        let var = band_moments(l, w).0;
         let z: Vec<f64> = sums
             .iter()
             .map(|&y| (y - n * w as f64) / (n * var).sqrt())
             .collect();
-        let m = self.bands as usize - 1;
-        let q = equicorrelated_form(&z[..m], rho);
-        let p = crate::stats::chi2::pvalue(m as f64, q)?;
-        let (wi, wz) = z
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-            .map(|(i, &v)| (i, v))
-            .expect("at least two bands");
-        let mut o = Outcome {
-            statistic: Some(Statistic {
-                name: "Q".into(),
-                value: q,
-            }),
-            ..Outcome::new(Verdict::Info)
-        }
-        .with_p(p, &input.bands)
-        .figure("df", m)
-        .figure("block_bits", l)
-        .figure("ordinates_per_band", w)
-        .figure("blocks", done)
-        .figure("bits", picker.describe_field())
-        .figure("z", &z)
-        .figure("largest_z_band", wi)
-        .figure("largest_z", wz);
+        let mut o =
+            judge_bands(z, l, w, done, &input.bands)?.figure("bits", picker.describe_field());
         o.samples = words;
         Ok(o)
+    }
+}
+
+/// Bands of the streaming form.
+pub const STREAM_BANDS: u32 = 16;
+
+/// The fixed-point scale of the streaming form's band sums: each block's band sum (an f64
+/// below L ≤ 2^13) is rounded to a multiple of 2^−32 and added as an integer, so the sums do
+/// not depend on the order they are added in (a resumed run and a merge of shards hold exactly
+/// one run's counts). The rounding moves a block's band sum by at most 2^−33, against its
+/// standard deviation of about √w ≥ 5: the statistic over N blocks moves by at most
+/// N·2^−33/√(N·w), below 1e-6 of a standard deviation for every N below 2^60.
+const FIXED: f64 = 4_294_967_296.0;
+
+/// The streaming form (module docs): every bit of each word (s = the word's width, r = 0,
+/// most significant first), blocks of [`BLOCK`] words, [`STREAM_BANDS`] bands. Its state is
+/// the bands' sums in fixed point ([`FIXED`]), the blocks counted and the words of the block in
+/// progress, so the same words give bitwise the same state however they are cut. *Not run*
+/// until blocks × ordinates per band ≥ [`MIN_SAMPLES_PER_BAND`] (the χ² regime).
+pub struct DftAccumulator {
+    bits: u32,
+    sums: Vec<u128>,
+    blocks: u64,
+    pending: Vec<u64>,
+    words: u64,
+    fft: std::sync::Arc<dyn rustfft::Fft<f64>>,
+    buf: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+/// The streaming spectral test for words of `bits` bits (8, 16, 32 or 64).
+pub fn accumulator(bits: u32) -> Box<dyn Accumulator> {
+    Box::new(DftAccumulator::new(bits))
+}
+
+impl DftAccumulator {
+    /// For words of `bits` bits.
+    pub fn new(bits: u32) -> Self {
+        let l = (BLOCK * bits as u64) as usize;
+        let fft = FftPlanner::<f64>::new().plan_fft_forward(l);
+        let scratch = vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()];
+        DftAccumulator {
+            bits,
+            sums: vec![0; STREAM_BANDS as usize],
+            blocks: 0,
+            pending: Vec::with_capacity(BLOCK as usize),
+            words: 0,
+            fft,
+            buf: vec![Complex::new(0.0, 0.0); l],
+            scratch,
+        }
+    }
+
+    /// Bits a block, and ordinates a band.
+    fn shape(&self) -> (u64, u64) {
+        let l = BLOCK * self.bits as u64;
+        (l, (l.div_ceil(2) - 1) / STREAM_BANDS as u64)
+    }
+
+    /// Transform the complete block and add its band sums.
+    fn close_block(&mut self) {
+        let (l, w) = self.shape();
+        let mut i = 0;
+        for &v in &self.pending {
+            for k in (0..self.bits).rev() {
+                self.buf[i] = Complex::new(if (v >> k) & 1 == 1 { 1.0 } else { -1.0 }, 0.0);
+                i += 1;
+            }
+        }
+        self.fft
+            .process_with_scratch(&mut self.buf, &mut self.scratch);
+        for (b, sum) in self.sums.iter_mut().enumerate() {
+            let lo = 1 + b * w as usize;
+            let y = self.buf[lo..lo + w as usize]
+                .iter()
+                .map(|c| c.norm_sqr())
+                .sum::<f64>()
+                / l as f64;
+            *sum += (y * FIXED).round() as u128;
+        }
+        self.blocks += 1;
+        self.pending.clear();
+    }
+}
+
+/// `u128` counts as decimal strings.
+fn wide_json(c: &[u128]) -> serde_json::Value {
+    serde_json::Value::Array(c.iter().map(|x| x.to_string().into()).collect())
+}
+
+/// `len` `u128` counts written by [`wide_json`].
+fn wide_from(v: &serde_json::Value, key: &str, len: usize) -> Result<Vec<u128>> {
+    let bad = || {
+        Error::invalid(
+            "checkpoint state",
+            format!("dft: `{key}` is not {len} sums"),
+        )
+    };
+    let a = v.get(key).and_then(|a| a.as_array()).ok_or_else(bad)?;
+    if a.len() != len {
+        return Err(bad());
+    }
+    a.iter()
+        .map(|x| x.as_str().and_then(|s| s.parse::<u128>().ok()))
+        .collect::<Option<Vec<u128>>>()
+        .ok_or_else(bad)
+}
+
+impl Accumulator for DftAccumulator {
+    fn id(&self) -> &'static str {
+        "dft"
+    }
+
+    fn params(&self) -> BTreeMap<String, serde_json::Value> {
+        BTreeMap::from([
+            ("block".to_string(), BLOCK.into()),
+            ("b".to_string(), STREAM_BANDS.into()),
+        ])
+    }
+
+    fn feed(&mut self, words: &[u64]) {
+        self.words += words.len() as u64;
+        let mut rest = words;
+        while !rest.is_empty() {
+            let take = (BLOCK as usize - self.pending.len()).min(rest.len());
+            self.pending.extend_from_slice(&rest[..take]);
+            rest = &rest[take..];
+            if self.pending.len() == BLOCK as usize {
+                self.close_block();
+            }
+        }
+    }
+
+    fn words(&self) -> u64 {
+        self.words
+    }
+
+    fn evaluate(&self, bands: &Bands) -> Outcome {
+        let (l, w) = self.shape();
+        if self.blocks.saturating_mul(w) < MIN_SAMPLES_PER_BAND {
+            return Outcome::not_run(
+                format!(
+                    "{} blocks of {w} ordinates a band: the χ² approximation needs blocks × \
+                     ordinates ≥ {MIN_SAMPLES_PER_BAND}",
+                    self.blocks
+                ),
+                self.words,
+            );
+        }
+        let n = self.blocks as f64;
+        let var = band_moments(l, w).0;
+        // Y_b − N·w exactly, in fixed point, then scaled: no cancellation in f64.
+        let centre = (self.blocks as u128 * w as u128) << 32;
+        let z: Vec<f64> = self
+            .sums
+            .iter()
+            .map(|&y| {
+                let d = if y >= centre {
+                    (y - centre) as f64
+                } else {
+                    -((centre - y) as f64)
+                };
+                d / FIXED / (n * var).sqrt()
+            })
+            .collect();
+        match judge_bands(z, l, w, self.blocks, bands) {
+            Ok(mut o) => {
+                o.samples = self.words;
+                o
+            }
+            Err(e) => Outcome::not_run(e.to_string(), self.words),
+        }
+    }
+
+    fn state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "sums": wide_json(&self.sums),
+            "blocks": self.blocks.to_string(),
+            "pending": counts_json(&self.pending),
+            "words": self.words.to_string(),
+        })
+    }
+
+    fn restore(&mut self, s: &serde_json::Value) -> Result<()> {
+        let sums = wide_from(s, "sums", STREAM_BANDS as usize)?;
+        let blocks = count_from(s, "blocks")?;
+        let words = count_from(s, "words")?;
+        let left = s
+            .get("pending")
+            .and_then(|p| p.as_array())
+            .map(Vec::len)
+            .filter(|&l| (l as u64) < BLOCK && blocks.saturating_mul(BLOCK) + l as u64 <= words)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "checkpoint state",
+                    "dft: the block in progress does not fit the words read",
+                )
+            })?;
+        let pending = counts_from(s, "pending", left)?;
+        if self.bits < 64 && pending.iter().any(|&w| w >> self.bits != 0) {
+            return Err(Error::invalid(
+                "checkpoint state",
+                "dft: a word of the block in progress is wider than the words",
+            ));
+        }
+        self.sums = sums;
+        self.blocks = blocks;
+        self.pending = pending;
+        self.words = words;
+        Ok(())
+    }
+
+    fn absorb(&mut self, s: &serde_json::Value) -> Result<()> {
+        let add = wide_from(s, "sums", STREAM_BANDS as usize)?;
+        for (a, b) in self.sums.iter_mut().zip(add) {
+            *a = a
+                .checked_add(b)
+                .ok_or_else(|| Error::invalid("merge", "the dft band sums overflow 2^128"))?;
+        }
+        add_counts(
+            std::slice::from_mut(&mut self.blocks),
+            &[count_from(s, "blocks")?],
+        )?;
+        add_counts(
+            std::slice::from_mut(&mut self.words),
+            &[count_from(s, "words")?],
+        )
     }
 }
 

@@ -5,7 +5,7 @@
 //!
 //! Why a registry: the default battery is the set cheap enough per word to read 2^40 bytes
 //! (≈ 8 ns per 64-bit word); the families with a streaming form of their own (random walks,
-//! sum collector, gap-16, floating-point frequency, autocorrelation, runs up and down) cost
+//! sum collector, gap-16, floating-point frequency, autocorrelation, runs up and down, …) cost
 //! more or see defects the default already covers, so they are optional: added to the default
 //! (`+gap16`), or chosen alone (`gap16,fpf`), or all at once (`all`).
 //!
@@ -138,6 +138,13 @@ pub const ACCUMULATORS: &[Entry] = &[
         description: "how many of 256 consecutive words fall in [0, 1/8), chi-square against \
                       Binomial(256, 1/8) (TestU01's WeightDistrib)",
         build: |bits| Some(crate::check::weight_distribution::accumulator(bits)),
+        default: false,
+    },
+    Entry {
+        id: "dft",
+        description: "periodogram power of the ±1 bit stream in 16 frequency bands over blocks \
+                      of 128 words, exact covariance, χ² (the discrete Fourier test)",
+        build: |bits| Some(crate::check::dft::accumulator(bits)),
         default: false,
     },
 ];
