@@ -104,7 +104,11 @@ fn a_choice_resolves_by_its_rules() {
             if let Some(a) = (e.build)(bits) {
                 assert_eq!(a.words(), 0);
             } else {
-                assert_eq!((e.id, bits), ("frequency-low8", 8));
+                assert!(
+                    (e.id, bits) == ("frequency-low8", 8) || (e.id == "birthday64" && bits < 32),
+                    "{} at {bits} bits",
+                    e.id
+                );
             }
         }
     }

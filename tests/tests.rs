@@ -6,6 +6,7 @@ mod battery_structure;
 mod battery_uniformity;
 mod bench_scenes;
 mod birthday64;
+mod birthday64_stream;
 mod calibration;
 mod calibration_checks;
 mod calibration_close_pairs;

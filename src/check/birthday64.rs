@@ -44,6 +44,10 @@
 //! far from uniform, and the disk is not filled. Words narrower than 64 bits are tested at
 //! their own width (K counts their range), which is how the default test suite exercises it
 //! on 32-bit generators.
+//!
+//! **Streaming form**: [`super::birthday64_stream`] (`run --until SIZE --accumulators
+//! +birthday64`), the same law over every word read so far, its decimation raised as its disk
+//! budget fills.
 
 use super::api::{Check, CheckInfo, CheckInput, SceneRole, SkipReason, boxed};
 use super::params::CheckParams;

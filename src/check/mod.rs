@@ -13,6 +13,7 @@ pub mod api;
 pub mod autocorrelation;
 pub mod battery;
 pub mod birthday64;
+pub mod birthday64_stream;
 pub mod bits;
 pub mod chi_square;
 pub mod classic;

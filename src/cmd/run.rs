@@ -303,6 +303,13 @@ impl Writer {
         let state = self.lock();
         stream::end_children();
         rngharness::check::birthday64::remove_scratch();
+        for dir in rngharness::check::birthday64_stream::live_scratch() {
+            eprintln!(
+                "rngharness: the streaming birthday64 leaves its kept words in `{}` for `run \
+                 --resume`; remove that directory if the run will not be resumed",
+                dir.display()
+            );
+        }
         let code = u8::try_from(128 + signal).unwrap_or(130);
         let name = if signal == signal_hook::consts::SIGTERM {
             "SIGTERM"

@@ -147,6 +147,14 @@ pub const ACCUMULATORS: &[Entry] = &[
         build: |bits| Some(crate::check::dft::accumulator(bits)),
         default: false,
     },
+    Entry {
+        id: "birthday64",
+        description: "equal pairs among every word read so far, kept on disk (≤ 8 GiB, \
+                      decimated as it fills), Poisson; a bijection of the word's width repeats \
+                      none (32- and 64-bit words)",
+        build: |bits| (bits >= 32).then(|| crate::check::birthday64_stream::accumulator(bits)),
+        default: false,
+    },
 ];
 
 /// The entry of `id`, if registered.
