@@ -37,6 +37,8 @@ pub struct BitCount {
     blocks: [u64; SCALES],
     squares: [u128; SCALES],
     words: u64,
+    /// The finest blocks' counts of a feed (reused: no allocation per block).
+    scratch: Vec<u64>,
 }
 
 impl BitCount {
@@ -49,6 +51,7 @@ impl BitCount {
             blocks: [0; SCALES],
             squares: [0; SCALES],
             words: 0,
+            scratch: Vec::new(),
         }
     }
 
@@ -79,6 +82,30 @@ impl BitCount {
     }
 }
 
+/// [`BitCount`]'s count of ones per 16 words, compiled for the CPU
+/// ([`crate::cpu::vectorized`]): the popcount instruction, or AVX2's table lookups, where the
+/// CPU has them. Same counts either way.
+struct OnesLoop<'a> {
+    words: &'a [u64],
+    ones: &'a mut [u64],
+}
+
+impl pulp::WithSimd for OnesLoop<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        ones_loop(self.words, self.ones)
+    }
+}
+
+/// `ones[i]` = the ones in words 16i … 16i + 15.
+#[inline(always)]
+fn ones_loop(words: &[u64], ones: &mut [u64]) {
+    for (o, c) in ones.iter_mut().zip(words.chunks_exact(16)) {
+        *o = c.iter().map(|w| w.count_ones() as u64).sum();
+    }
+}
+
 impl Accumulator for BitCount {
     fn id(&self) -> &'static str {
         "bit-count"
@@ -101,12 +128,18 @@ impl Accumulator for BitCount {
                 self.close(0, ones);
             }
         }
-        let mut chunks = rest.chunks_exact(16);
-        for c in &mut chunks {
-            let ones: u64 = c.iter().map(|w| w.count_ones() as u64).sum();
-            self.close(0, ones);
+        let whole = rest.len() / 16 * 16;
+        let mut ones = std::mem::take(&mut self.scratch);
+        ones.resize(whole / 16, 0);
+        crate::cpu::vectorized(OnesLoop {
+            words: &rest[..whole],
+            ones: &mut ones,
+        });
+        for &o in &ones {
+            self.close(0, o);
         }
-        for &w in chunks.remainder() {
+        self.scratch = ones;
+        for &w in &rest[whole..] {
             self.open[0] += w.count_ones() as u64;
             self.fill[0] += 1;
         }
@@ -211,5 +244,24 @@ impl Accumulator for BitCount {
             std::slice::from_mut(&mut self.words),
             &[count_from(s, "words")?],
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wide_ones_match_the_baseline() {
+        let w = crate::check::stream::test_words(32_000);
+        let (mut a, mut b) = (vec![0u64; 2000], vec![0u64; 2000]);
+        crate::cpu::vectorized(OnesLoop {
+            words: &w,
+            ones: &mut a,
+        });
+        ones_loop(&w, &mut b);
+        assert_eq!(a, b);
+        let direct: u64 = w[..32_000].iter().map(|x| x.count_ones() as u64).sum();
+        assert_eq!(a.iter().sum::<u64>(), direct);
     }
 }

@@ -36,3 +36,32 @@ pub use api::{Accumulator, label};
 pub fn battery(bits: u32) -> Vec<Box<dyn Accumulator>> {
     registry::build(&registry::default_ids(), bits)
 }
+
+/// Words for the `wide_*` unit tests of the dispatched loops: SplitMix64 output, then a few of
+/// every weight's extremes (all zeros, all ones, single bits, alternating bits), so a loop
+/// that miscounts at a boundary differs from its baseline.
+#[cfg(test)]
+pub(crate) fn test_words(n: usize) -> Vec<u64> {
+    let mut x = 0x9e37_79b9_7f4a_7c15u64;
+    let mut v: Vec<u64> = (0..n)
+        .map(|_| {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        })
+        .collect();
+    v.extend([
+        0,
+        u64::MAX,
+        1,
+        1 << 63,
+        0x5555_5555_5555_5555,
+        0,
+        0,
+        u64::MAX,
+        7,
+    ]);
+    v
+}

@@ -52,6 +52,8 @@ pub struct FoldRank {
     stride: u32,
     /// Words still to pass over before the next ranked matrix begins.
     skip: u64,
+    /// The packed words of a feed (reused: no allocation per block).
+    packed: Vec<u64>,
 }
 
 impl FoldRank {
@@ -78,6 +80,7 @@ impl FoldRank {
             words: 0,
             stride,
             skip: 0,
+            packed: Vec::new(),
         }
     }
 
@@ -148,15 +151,20 @@ impl FoldRank {
                 self.push(v);
             }
         }
-        let mut chunks = rest.chunks_exact(per);
-        for c in &mut chunks {
-            let mut v = 0u64;
-            for (i, &w) in c.iter().enumerate() {
-                v |= (w & mask) << (i as u32 * k);
-            }
+        let whole = rest.len() / per * per;
+        let mut packed = std::mem::take(&mut self.packed);
+        packed.resize(whole / per, 0);
+        crate::cpu::vectorized(PackLoop {
+            words: &rest[..whole],
+            packed: &mut packed,
+            mask,
+            k,
+        });
+        for &v in &packed {
             self.push(v);
         }
-        for &w in chunks.remainder() {
+        self.packed = packed;
+        for &w in &rest[whole..] {
             self.acc |= (w & mask) << self.nacc;
             self.nacc += k;
         }
@@ -322,6 +330,55 @@ impl Accumulator for FoldRank {
 /// the pivot row under a mask), so the inner loop is four and-xors the compiler vectorizes.
 /// Same result as [`gf2_rank`] (tested), about 5× faster on random matrices.
 pub fn rank256(matrix: &[u64]) -> u32 {
+    crate::cpu::vectorized(Rank256 { matrix })
+}
+
+/// [`rank256`], compiled for the CPU ([`crate::cpu::vectorized`]): a row is one AVX2 register
+/// where the CPU has it, two SSE2 ones on the baseline. Same rank either way.
+struct Rank256<'a> {
+    matrix: &'a [u64],
+}
+
+impl pulp::WithSimd for Rank256<'_> {
+    type Output = u32;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> u32 {
+        rank256_loop(self.matrix)
+    }
+}
+
+/// Pack `k` low bits (`mask`) of each word of `words`, `64/k` words a packed word, the first
+/// lowest, into `packed`; compiled for the CPU ([`crate::cpu::vectorized`]: AVX2 shifts four
+/// lanes by four amounts at once).
+struct PackLoop<'a> {
+    words: &'a [u64],
+    packed: &'a mut [u64],
+    mask: u64,
+    k: u32,
+}
+
+impl pulp::WithSimd for PackLoop<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        pack_loop(self.words, self.packed, self.mask, self.k)
+    }
+}
+
+#[inline(always)]
+fn pack_loop(words: &[u64], packed: &mut [u64], mask: u64, k: u32) {
+    let per = (64 / k) as usize;
+    for (p, c) in packed.iter_mut().zip(words.chunks_exact(per)) {
+        let mut v = 0u64;
+        for (i, &w) in c.iter().enumerate() {
+            v |= (w & mask) << (i as u32 * k);
+        }
+        *p = v;
+    }
+}
+
+#[inline(always)]
+fn rank256_loop(matrix: &[u64]) -> u32 {
     let mut m = [[0u64; 4]; 256];
     for (r, c) in m.iter_mut().zip(matrix.chunks_exact(4)) {
         r.copy_from_slice(c);
@@ -351,6 +408,33 @@ pub fn rank256(matrix: &[u64]) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wide_packing_and_rank_match_the_baseline() {
+        let w = crate::check::stream::test_words(1 << 16);
+        for k in [1u32, 4, 8, 16, 64] {
+            let mask = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
+            let n = w.len() / (64 / k as usize);
+            let (mut a, mut b) = (vec![0u64; n], vec![0u64; n]);
+            crate::cpu::vectorized(PackLoop {
+                words: &w,
+                packed: &mut a,
+                mask,
+                k,
+            });
+            pack_loop(&w, &mut b, mask, k);
+            assert_eq!(a, b, "k = {k}");
+        }
+        for m in w.chunks_exact(1024).take(16) {
+            assert_eq!(rank256(m), rank256_loop(m));
+        }
+        // A matrix of deficiency 2: two rows copied over others.
+        let mut m = w[..1024].to_vec();
+        m.copy_within(0..4, 8);
+        m.copy_within(16..20, 40);
+        assert_eq!(rank256(&m), 254);
+        assert_eq!(rank256_loop(&m), 254);
+    }
 
     #[test]
     fn rank256_agrees_with_the_general_elimination() {

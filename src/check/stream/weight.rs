@@ -87,6 +87,35 @@ impl WeightTuples {
     }
 }
 
+/// [`WeightTuples`]' loop over whole triples, compiled for the CPU
+/// ([`crate::cpu::vectorized`]): the popcount instruction where the CPU has it (the baseline
+/// x86-64 target counts bits with a dozen shifts and adds). Same counts either way.
+struct TupleLoop<'a> {
+    words: &'a [u64],
+    class_of: &'a [u8],
+    counts: &'a mut [u64],
+}
+
+impl pulp::WithSimd for TupleLoop<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        tuple_loop(self.words, self.class_of, self.counts)
+    }
+}
+
+/// Count the cells of the triples of `words` (a multiple of [`TUPLE`] long).
+#[inline(always)]
+fn tuple_loop(words: &[u64], cls: &[u8], counts: &mut [u64]) {
+    for c in words.chunks_exact(TUPLE) {
+        let i = (cls[c[0].count_ones() as usize] as usize * CLASSES
+            + cls[c[1].count_ones() as usize] as usize)
+            * CLASSES
+            + cls[c[2].count_ones() as usize] as usize;
+        counts[i] += 1;
+    }
+}
+
 impl Accumulator for WeightTuples {
     fn id(&self) -> &'static str {
         "weight-tuples"
@@ -111,16 +140,13 @@ impl Accumulator for WeightTuples {
                 self.counts[std::mem::take(&mut self.partial)] += 1;
             }
         }
-        let mut chunks = rest.chunks_exact(TUPLE);
-        let cls = &self.class_of;
-        for c in &mut chunks {
-            let i = (cls[c[0].count_ones() as usize] as usize * CLASSES
-                + cls[c[1].count_ones() as usize] as usize)
-                * CLASSES
-                + cls[c[2].count_ones() as usize] as usize;
-            self.counts[i] += 1;
-        }
-        for &w in chunks.remainder() {
+        let whole = rest.len() / TUPLE * TUPLE;
+        crate::cpu::vectorized(TupleLoop {
+            words: &rest[..whole],
+            class_of: &self.class_of,
+            counts: &mut self.counts,
+        });
+        for &w in &rest[whole..] {
             self.partial = self.partial * CLASSES + self.class_of[w.count_ones() as usize] as usize;
             self.in_tuple += 1;
         }
@@ -174,5 +200,25 @@ impl Accumulator for WeightTuples {
             std::slice::from_mut(&mut self.words),
             &[count_from(s, "words")?],
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wide_tuple_counts_match_the_baseline() {
+        let w = crate::check::stream::test_words(30_003);
+        let t = WeightTuples::new(64);
+        let (mut a, mut b) = (vec![0u64; CELLS], vec![0u64; CELLS]);
+        crate::cpu::vectorized(TupleLoop {
+            words: &w,
+            class_of: &t.class_of,
+            counts: &mut a,
+        });
+        tuple_loop(&w, &t.class_of, &mut b);
+        assert_eq!(a, b);
+        assert_eq!(a.iter().sum::<u64>(), (w.len() / TUPLE) as u64);
     }
 }
