@@ -3,24 +3,13 @@
 //! passes a good generator; it is calibrated; a resumed run takes its scratch directory back
 //! (checked against the state) and a run ends by removing it; shards are refused by name.
 
+use crate::common::words;
 use crate::common::{bin, stderr};
 use rngharness::check::birthday64_stream::{Birthday64Accumulator, accumulator};
 use rngharness::check::stream::Accumulator;
-use rngharness::generator::Seed;
 use rngharness::outcome::{Outcome, Verdict};
-use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 use std::collections::HashMap;
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut v = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut v), n);
-    v
-}
 
 fn figure(o: &Outcome, name: &str) -> f64 {
     o.figures
@@ -220,28 +209,12 @@ fn a_progressive_run_removes_its_scratch_and_an_interrupted_one_resumes_with_it(
     // Ended by SIGTERM after its first checkpoint: the directory stays, and the resumed run
     // ends with the same pairs and removes it.
     let again = tempfile::tempdir().unwrap();
-    let child = bin()
-        .env("TMPDIR", tmp.path())
+    let mut cmd = bin();
+    cmd.env("TMPDIR", tmp.path())
         .current_dir(again.path())
         .args(["run", "splitmix64", "--until", "2^27"])
-        .args(&args[4..])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let state = again.path().join("r.state.json");
-    let t0 = std::time::Instant::now();
-    while !state.exists() {
-        assert!(t0.elapsed().as_secs() < 60, "no checkpoint state written");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let k = std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(k.success());
-    let ended = child.wait_with_output().unwrap();
-    assert_eq!(ended.status.code(), Some(143));
+        .args(&args[4..]);
+    let ended = crate::common::term_at_first_state(cmd, again.path());
     let said = String::from_utf8_lossy(&ended.stderr);
     assert!(said.contains("--resume"), "{said}");
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);

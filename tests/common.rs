@@ -64,12 +64,21 @@ pub fn stderr(o: &std::process::Output) -> String {
 /// state (`r.state.json`, within 60 s), end it with SIGTERM and check it exits 143: the
 /// interrupted run that the resume tests go on with.
 pub fn run_until_first_state_then_term(dir: &std::path::Path, args: &[&str]) {
+    let mut cmd = bin();
+    cmd.args(args).current_dir(dir);
+    term_at_first_state(cmd, dir);
+}
+
+/// [`run_until_first_state_then_term`] for a prepared command (its environment set) whose
+/// run writes `dir/r.state.json`; returns what it printed (stderr piped, stdout dropped).
+pub fn term_at_first_state(
+    mut cmd: std::process::Command,
+    dir: &std::path::Path,
+) -> std::process::Output {
     use std::process::Stdio;
-    let mut child = bin()
-        .args(args)
-        .current_dir(dir)
+    let child = cmd
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let state = dir.join("r.state.json");
@@ -83,5 +92,23 @@ pub fn run_until_first_state_then_term(dir: &std::path::Path, args: &[&str]) {
         .status()
         .unwrap();
     assert!(k.success());
-    assert_eq!(child.wait().unwrap().code(), Some(143), "killed mid-way");
+    let ended = child.wait_with_output().unwrap();
+    assert_eq!(
+        ended.status.code(),
+        Some(143),
+        "killed mid-way: {}",
+        stderr(&ended)
+    );
+    ended
+}
+
+/// The first `n` words of the built-in `spec` from `seed` (the generator's full word width).
+pub fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
+    let mut g = rngharness::spec::GeneratorSpec::parse(spec)
+        .unwrap()
+        .build(rngharness::generator::Seed::Exact(seed))
+        .unwrap();
+    let mut v = vec![0u64; n];
+    assert_eq!(g.fill_words(&mut v), n);
+    v
 }

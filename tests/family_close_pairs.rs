@@ -9,6 +9,7 @@
 //! "passes" assertion on a good generator has a false-alarm rate ≤ 2e-3 per check; the
 //! "fails" assertions are far beyond the band (p-values quoted).
 
+use crate::common::words;
 use crate::common::{bin, stderr};
 use crate::families::{assert_additive, assert_shards_merge, run};
 use rngharness::check::close_pairs::{self, Geometry, PairBlocks, Scratch, Search, count_block};
@@ -20,16 +21,6 @@ use rngharness::stats::Bands;
 
 fn log10_tail(o: &Outcome) -> f64 {
     o.p_value.unwrap().ln_min_tail() / std::f64::consts::LN_10
-}
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut v = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut v), n);
-    v
 }
 
 /// `text` run on `spec` built with the exact seed `seed` (the words [`words`] gives).

@@ -8,29 +8,18 @@
 //! a good generator has a false-alarm rate ≤ 2e-3 per check; the "fails" assertions are far
 //! beyond the band (p-values quoted).
 
+use crate::common::words;
 use crate::common::{bin, stderr};
 use crate::families::{assert_additive, assert_shards_merge, run};
 use rngharness::check::fpf::{self, FpfCells};
 use rngharness::check::gap16::{self, Cells};
 use rngharness::check::stream::Accumulator;
 use rngharness::check::{self, CheckParams};
-use rngharness::generator::Seed;
 use rngharness::outcome::Verdict;
-use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 
 fn log10_p(o: &rngharness::outcome::Outcome) -> f64 {
     o.p_value.unwrap().log10_p()
-}
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut v = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut v), n);
-    v
 }
 
 /// `run SPEC --check TEXT` exits 2 with a message naming `what`.

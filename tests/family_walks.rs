@@ -9,6 +9,7 @@
 //! assertion on a good generator has a false-alarm rate ≤ 2e-3 per check (the seeds below
 //! pass); a "fails" assertion on a known-bad one is far beyond the band.
 
+use crate::common::words;
 use crate::common::{bin, run_in, stderr};
 use crate::families::{assert_additive, assert_shards_merge, run};
 use rngharness::check::stream::Accumulator;
@@ -79,16 +80,6 @@ fn refused(text: &str) -> (Option<i32>, String) {
         .output()
         .unwrap();
     (o.status.code(), stderr(&o))
-}
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut v = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut v), n);
-    v
 }
 
 // ---------------------------------------------------------------------------------------------

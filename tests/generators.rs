@@ -2,20 +2,11 @@
 //! every LCG reduction path. Independent values: `fixtures/scripts/known_answers.py`
 //! implements each algorithm from its published definition (standard-library Python).
 
+use crate::common::words;
 use proptest::prelude::*;
 use rngharness::generator::lcg::{self, LcgParams};
 use rngharness::generator::{Generator, Seed, UniformMap};
 use rngharness::spec::GeneratorSpec;
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut out = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut out), n);
-    out
-}
 
 #[test]
 fn minstd_10000th_output_from_seed_1() {

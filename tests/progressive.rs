@@ -5,10 +5,10 @@
 //! null, and an interrupted run leaves a valid report of the checkpoints done.
 
 use crate::common::bin;
+use crate::common::words;
 use rngharness::check::stream::{self, Accumulator, bitcount, frequency, rank, weight};
-use rngharness::generator::{Generator, Seed};
+
 use rngharness::outcome::Verdict;
-use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 use std::process::Stdio;
 
@@ -22,16 +22,6 @@ fn run(args: &[&str]) -> (i32, serde_json::Value) {
         .unwrap();
     let j = serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null);
     (o.status.code().unwrap_or(-1), j)
-}
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut v = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut v), n);
-    v
 }
 
 #[test]

@@ -6,6 +6,7 @@
 //! (the state does not depend on how the stream is cut, a restored state goes on as the
 //! uninterrupted one, absorbed states sum), judged both ways, calibrated under the null.
 
+use crate::common::words;
 use crate::common::{bin, run_in, stderr};
 use rngharness::check::stream::registry::{self, ACCUMULATORS};
 use rngharness::check::stream::{self, Accumulator};
@@ -16,16 +17,6 @@ use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 use serde_json::Value;
 use std::path::Path;
-
-fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
-    let mut g = GeneratorSpec::parse(spec)
-        .unwrap()
-        .build(Seed::Exact(seed))
-        .unwrap();
-    let mut v = vec![0u64; n];
-    assert_eq!(g.fill_words(&mut v), n);
-    v
-}
 
 /// `run ARGS --json - -q`: exit code, report and stderr.
 fn run(args: &[&str]) -> (i32, Value, String) {
@@ -548,24 +539,7 @@ fn the_streaming_weight_distribution_is_exact_and_the_fixed_checks() {
         let mut a = weight_distribution::accumulator(bits);
         a.feed(&w);
         let streamed = a.evaluate(&Bands::default());
-        let c = rngharness::check::build(
-            "weight-distribution",
-            &rngharness::check::CheckParams::parse("weight-distribution:n=768")
-                .unwrap()
-                .1,
-        )
-        .unwrap();
-        let s = GeneratorSpec::parse(spec).unwrap();
-        let mut g = s.build(Seed::Exact(7)).unwrap();
-        let mut input = rngharness::check::CheckInput {
-            spec: &s,
-            generator: g.as_mut(),
-            seed: Some(7),
-            run_samples: c.words_needed(),
-            bands: Bands::default(),
-            progress: &rngharness::check::NoProgress,
-        };
-        let fixed = c.run(&mut input).unwrap();
+        let fixed = fixed_outcome(spec, "weight-distribution:n=768");
         assert_eq!(streamed.statistic, fixed.statistic, "{spec}");
         assert_eq!(streamed.p_value, fixed.p_value, "{spec}");
         assert_eq!(streamed.verdict, fixed.verdict, "{spec}");
@@ -596,7 +570,7 @@ fn the_streaming_weight_distribution_passes_good_words_and_fails_known_bad_ones(
     assert_eq!(short.samples, 100 * 256 - 1);
 }
 
-/// The fixed check `spec_text` run on `spec` seeded 7.
+/// The fixed check `check` (id and parameters) run on `spec` seeded 7.
 fn fixed_outcome(spec: &str, check: &str) -> rngharness::outcome::Outcome {
     let (id, params) = rngharness::check::CheckParams::parse(check).unwrap();
     let c = rngharness::check::build(&id, &params).unwrap();

@@ -407,15 +407,13 @@ impl Accumulator for AutocorrelationAccumulator {
 
     fn feed(&mut self, words: &[u64]) {
         self.words += words.len() as u64;
-        let mut rest = words;
-        while !rest.is_empty() {
-            let take = (BLOCK as usize - self.pending.len()).min(rest.len());
-            self.pending.extend_from_slice(&rest[..take]);
-            rest = &rest[take..];
-            if self.pending.len() == BLOCK as usize {
-                self.close_block();
-            }
-        }
+        crate::check::stream::api::feed_in_blocks(
+            self,
+            words,
+            BLOCK as usize,
+            |a| &mut a.pending,
+            Self::close_block,
+        );
     }
 
     fn words(&self) -> u64 {

@@ -104,3 +104,27 @@ pub(crate) fn chi_square_outcome(x: f64, df: f64, bands: &Bands, words: u64) -> 
     o.samples = words;
     o
 }
+
+/// Block buffering for an accumulator whose statistic works on whole blocks of `block` words
+/// (the spectral test's transforms, the autocorrelation's lag sums): append `words` to the
+/// accumulator's `pending` buffer and call `close` each time it holds a whole block (`close`
+/// consumes the block and empties the buffer). However the stream is cut into feeds, the
+/// blocks closed are the same, so states stay bitwise equal.
+pub fn feed_in_blocks<T>(
+    acc: &mut T,
+    words: &[u64],
+    block: usize,
+    pending: fn(&mut T) -> &mut Vec<u64>,
+    close: fn(&mut T),
+) {
+    let mut rest = words;
+    while !rest.is_empty() {
+        let buf = pending(acc);
+        let take = (block - buf.len()).min(rest.len());
+        buf.extend_from_slice(&rest[..take]);
+        rest = &rest[take..];
+        if buf.len() == block {
+            close(acc);
+        }
+    }
+}
