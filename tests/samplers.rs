@@ -602,6 +602,48 @@ fn binary_sample_files() {
     assert!(e.contains("UTF-8") || e.contains("not a number"), "{e}");
 }
 
+/// A binary file of several conversion blocks (the rows are converted in parallel, blocks
+/// of 2^14): the same points as its text, and of two bad rows in different blocks the first
+/// is the one named, as a serial reader would.
+#[test]
+fn binary_files_of_many_blocks_read_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = sampler::build("cosine-hemisphere").unwrap();
+    let mut g = mt(22);
+    let rows = 40_000;
+    let mut u = vec![0.0; 2 * rows];
+    g.fill_uniforms(&mut u);
+    let pts: Vec<[f64; 3]> = u.chunks(2).map(|c| s.sample(c)).collect();
+    let f64s: Vec<u8> = pts.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    let text: String = pts
+        .iter()
+        .map(|p| format!("{:?},{:?},{:?}\n", p[0], p[1], p[2]))
+        .collect();
+    let domain = s.domain();
+    let read = |name: &str, bytes: &[u8]| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        sampler::file::read_samples(&p, &domain, Columns::Auto)
+    };
+    let from_binary = read("a.f64", &f64s).unwrap();
+    let from_text = read("a.csv", text.as_bytes()).unwrap();
+    assert_eq!(from_binary.len(), rows);
+    assert_eq!(from_binary, from_text);
+    // Row 30001 (third block) off the sphere, row 20001 (second block) not finite.
+    let mut bad = f64s.clone();
+    let at = |r: usize| (r - 1) * 24;
+    bad[at(30_001)..at(30_001) + 8].copy_from_slice(&2.0f64.to_le_bytes());
+    bad[at(20_001) + 8..at(20_001) + 16].copy_from_slice(&f64::NAN.to_le_bytes());
+    let e = read("b.f64", &bad).unwrap_err().to_string();
+    assert!(
+        e.contains("row 20001, column 2") && e.contains("not finite"),
+        "{e}"
+    );
+    bad[at(20_001) + 8..at(20_001) + 16].copy_from_slice(&f64s[at(20_001) + 8..at(20_001) + 16]);
+    let e = read("c.f64", &bad).unwrap_err().to_string();
+    assert!(e.contains("row 30001") && e.contains("not on the"), "{e}");
+}
+
 /// The grid's table-started cell search gives the binary search's cell for every value:
 /// random ones, every edge exactly and one ulp either side, 0 and 1.
 #[test]

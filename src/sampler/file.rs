@@ -650,6 +650,10 @@ pub fn read_weighted_samples(
     if buf[..len].starts_with(NPY_MAGIC) || matches!(ext, "f32" | "f64") {
         buf.truncate(len);
         if !eof {
+            // Reserved to the file's size first: `read_to_end` alone grows the buffer by
+            // doubling, copying what it holds (a third of the time of a 10^7-row f32 file).
+            let size = file.metadata().map_or(0, |m| m.len()) as usize;
+            buf.reserve_exact(size.saturating_sub(len).saturating_add(1));
             file.read_to_end(&mut buf).map_err(io)?;
         }
         let bytes = buf;
@@ -934,62 +938,88 @@ fn binary_samples(
             f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
         }
     };
-    let mut points = Vec::with_capacity(data.len() / row);
-    let mut weights = Vec::with_capacity(if weighted { data.len() / row } else { 0 });
-    for (r, chunk) in data.chunks_exact(row).enumerate() {
-        let mut v = [0.0f64; 3];
-        let (chunk, wb) = chunk.split_at(need * size);
-        if weighted {
-            weights.push(read(wb));
-        }
-        for (k, b) in chunk.chunks_exact(size).enumerate() {
-            v[k] = read(b);
-            if !v[k].is_finite() {
+    // Rows `r0..` of `bytes` into `pts` (and their weights into `ws`), the first bad row an
+    // error naming it.
+    let convert = |r0: usize, bytes: &[u8], pts: &mut [Point], ws: &mut [f64]| -> Result<()> {
+        for (i, chunk) in bytes.chunks_exact(row).enumerate() {
+            let r = r0 + i;
+            let mut v = [0.0f64; 3];
+            let (chunk, wb) = chunk.split_at(need * size);
+            if weighted {
+                ws[i] = read(wb);
+            }
+            for (k, b) in chunk.chunks_exact(size).enumerate() {
+                v[k] = read(b);
+                if !v[k].is_finite() {
+                    return Err(Error::stream(
+                        source,
+                        format!(
+                            "row {}, column {}: value {} is not finite",
+                            r + 1,
+                            k + 1,
+                            v[k]
+                        ),
+                    ));
+                }
+            }
+            let p = match cols {
+                Columns::Xyz => v,
+                Columns::Xy => [v[0], v[1], 0.0],
+                Columns::X => [v[0], 0.0, 0.0],
+                Columns::ThetaPhi => {
+                    let (st, ct) = v[0].sin_cos();
+                    let (sp, cp) = v[1].sin_cos();
+                    [st * cp, st * sp, ct]
+                }
+                Columns::Auto => unreachable!("resolved above"),
+            };
+            let Some(q) = checked_on_manifold(domain, p) else {
+                let dist = domain.manifold_distance(&p);
                 return Err(Error::stream(
                     source,
                     format!(
-                        "row {}, column {}: value {} is not finite",
+                        "row {}: the point {p:?} is not on the {} (off by {dist:.3e}; \
+                         tolerance {MANIFOLD_TOLERANCE:e})",
                         r + 1,
-                        k + 1,
-                        v[k]
+                        domain.describe()
                     ),
                 ));
-            }
+            };
+            pts[i] = q;
         }
-        let mut p = match cols {
-            Columns::Xyz => v,
-            Columns::Xy => [v[0], v[1], 0.0],
-            Columns::X => [v[0], 0.0, 0.0],
-            Columns::ThetaPhi => {
-                let (st, ct) = v[0].sin_cos();
-                let (sp, cp) = v[1].sin_cos();
-                [st * cp, st * sp, ct]
-            }
-            Columns::Auto => unreachable!("resolved above"),
-        };
-        let dist = domain.manifold_distance(&p);
-        if dist > MANIFOLD_TOLERANCE {
-            return Err(Error::stream(
-                source,
-                format!(
-                    "row {}: the point {p:?} is not on the {} (off by {dist:.3e}; tolerance \
-                     {MANIFOLD_TOLERANCE:e})",
-                    r + 1,
-                    domain.describe()
-                ),
-            ));
-        }
-        if let Domain::Sphere { .. } = domain {
-            let len = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            p = [p[0] / len, p[1] / len, p[2] / len];
-        }
-        points.push(p);
-    }
+        Ok(())
+    };
+    // Converted in parallel, blocks of rows written in place (the output's pages first
+    // touched by the thread that fills them); the first error in row order is the one
+    // reported, as a serial pass would.
+    use rayon::prelude::*;
+    let n = data.len() / row;
+    let mut points: Vec<Point> = vec![[0.0; 3]; n];
+    let mut weights = vec![0.0f64; if weighted { n } else { 0 }];
+    let blocks = data
+        .par_chunks(row * BINARY_ROWS_PER_TASK)
+        .zip(points.par_chunks_mut(BINARY_ROWS_PER_TASK))
+        .enumerate();
+    let done: Vec<Result<()>> = if weighted {
+        blocks
+            .zip(weights.par_chunks_mut(BINARY_ROWS_PER_TASK))
+            .map(|((t, (b, p)), w)| convert(t * BINARY_ROWS_PER_TASK, b, p, w))
+            .collect()
+    } else {
+        blocks
+            .map(|(t, (b, p))| convert(t * BINARY_ROWS_PER_TASK, b, p, &mut []))
+            .collect()
+    };
+    done.into_iter().collect::<Result<Vec<()>>>()?;
     Ok(Samples {
         points: enough(points, source)?,
         weights: weighted.then_some(weights),
     })
 }
+
+/// Rows of a binary sample file converted by one task of [`binary_samples`]: enough that a
+/// task's start costs nothing beside it, few enough that both cores get many.
+const BINARY_ROWS_PER_TASK: usize = 1 << 14;
 
 /// The samples read, or an error naming `source` when there are too few for the tests.
 fn enough(points: Vec<[f64; 3]>, source: &str) -> Result<Vec<[f64; 3]>> {
