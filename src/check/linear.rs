@@ -120,6 +120,18 @@ pub fn gf2_rank(rows: &mut [u64], words_per_row: usize, cols: usize) -> usize {
     if w == 1 {
         return gf2_rank_narrow(rows, cols);
     }
+    if w == 4 && nrows == 256 && cols == 256 {
+        // The square 256 × 256 of the rank checks: the fixed-width branch-free elimination,
+        // four to five times faster than this loop's (the rows are left as they were).
+        return crate::check::stream::rank::rank256(rows) as usize;
+    }
+    gf2_rank_general(rows, w, cols)
+}
+
+/// [`gf2_rank`]'s elimination for any shape (rows of two words or more), in place: the rows
+/// are destroyed. Kept apart so the 256 × 256 fast path is tested against it.
+pub(crate) fn gf2_rank_general(rows: &mut [u64], w: usize, cols: usize) -> usize {
+    let nrows = rows.len() / w;
     let mut rank = 0;
     for col in 0..cols {
         if rank == nrows {

@@ -89,11 +89,8 @@ impl FoldRank {
         self.fill += 1;
         if self.fill == self.matrix.len() {
             let l = self.l as usize;
-            let rank = if l == 256 {
-                rank256(&self.matrix)
-            } else {
-                gf2_rank(&mut self.matrix, l / 64, l) as u32
-            };
+            // (256 × 256, the default, goes to [`rank256`].)
+            let rank = gf2_rank(&mut self.matrix, l / 64, l) as u32;
             let d = self.l - rank;
             self.counts[d.min(3) as usize] += 1;
             self.max_deficiency = self.max_deficiency.max(d);
@@ -327,8 +324,9 @@ impl Accumulator for FoldRank {
 
 /// The GF(2) rank of a 256×256 matrix (row i is words 4i..4i+4, bit c of a row in word c/64):
 /// Gaussian elimination on fixed-width rows, branch-free below the pivot (a row is xored with
-/// the pivot row under a mask), so the inner loop is four and-xors the compiler vectorizes.
-/// Same result as [`gf2_rank`] (tested), about 5× faster on random matrices.
+/// the pivot row under a mask), so the inner loop is four and-xors the compiler vectorizes:
+/// 25–35 µs a random matrix here, against ≈ 130 µs for the general elimination. Same rank as
+/// the general elimination (tested against it); [`gf2_rank`] hands 256 × 256 matrices here.
 pub fn rank256(matrix: &[u64]) -> u32 {
     crate::cpu::vectorized(Rank256 { matrix })
 }
@@ -391,11 +389,17 @@ fn rank256_loop(matrix: &[u64]) -> u32 {
         };
         m.swap(rank, p);
         let pr = m[rank];
+        // The four words of a row computed apart and stored as one: written as a loop over
+        // the words (`row[j] ^= …`), the compiler vectorized across rows instead, with
+        // shuffles, and the elimination took 4–5× as long (130 against 25–35 µs a matrix).
         for row in &mut m[rank + 1..] {
             let mask = ((row[w] >> b) & 1).wrapping_neg();
-            for j in 0..4 {
-                row[j] ^= pr[j] & mask;
-            }
+            *row = [
+                row[0] ^ (pr[0] & mask),
+                row[1] ^ (pr[1] & mask),
+                row[2] ^ (pr[2] & mask),
+                row[3] ^ (pr[3] & mask),
+            ];
         }
         rank += 1;
         if rank == 256 {
@@ -454,7 +458,7 @@ mod tests {
                     m[4 * a + j] = m[4 * b + j] ^ m[4 * c + j];
                 }
             }
-            let want = gf2_rank(&mut m.clone(), 4, 256) as u32;
+            let want = crate::check::linear::gf2_rank_general(&mut m.clone(), 4, 256) as u32;
             assert_eq!(rank256(&m), want, "trial {trial}");
         }
         assert_eq!(rank256(&[0u64; 1024]), 0);
