@@ -176,11 +176,31 @@ fn buffered(inner: impl Read + Send + 'static) -> Box<dyn BufRead + Send> {
     let timeout = *READ_TIMEOUT.lock().unwrap_or_else(|e| e.into_inner());
     match timeout {
         Some(t) => Box::new(BufReader::with_capacity(
-            1 << 16,
+            PIPE_BYTES,
             TimedReader::new(inner, t),
         )),
-        None => Box::new(BufReader::with_capacity(1 << 16, inner)),
+        None => Box::new(BufReader::with_capacity(PIPE_BYTES, inner)),
     }
+}
+
+/// Bytes a pipe source (stdin, a `cmd:`'s output) is asked to hold and read at a time: 1 MiB.
+/// Why: through Linux's default 64 KiB pipe, a generator writing as fast as the checks read
+/// made one read call and a wake-up of each side per 64 KiB, and the reader's system time
+/// was as large as its checks' CPU; with a larger pipe each side runs longer between
+/// switches.
+const PIPE_BYTES: usize = 1 << 20;
+
+/// Ask the kernel to enlarge the pipe `fd` reads from to [`PIPE_BYTES`] (Linux; a file, a
+/// terminal or a refusal, e.g. above `/proc/sys/fs/pipe-max-size` for an unprivileged user,
+/// leaves it as it is: only the speed depends on it).
+fn widen_pipe(fd: impl std::os::fd::AsFd) {
+    #[cfg(target_os = "linux")]
+    {
+        use nix::fcntl::{FcntlArg, fcntl};
+        let _ = fcntl(fd, FcntlArg::F_SETPIPE_SZ(PIPE_BYTES as i32));
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = fd;
 }
 
 /// Where a stream's bytes come from.
@@ -417,7 +437,10 @@ impl StreamGenerator {
                     }
                 }
             }
-            Source::Stdin => (buffered(std::io::stdin()), None),
+            Source::Stdin => {
+                widen_pipe(std::io::stdin());
+                (buffered(std::io::stdin()), None)
+            }
             Source::Command(cmd) => {
                 let mut command = Command::new("sh");
                 command
@@ -445,6 +468,7 @@ impl StreamGenerator {
                 children.push(child.id());
                 drop(children);
                 let out = child.stdout.take().expect("stdout was piped");
+                widen_pipe(&out);
                 (buffered(out), Some(child))
             }
         };
