@@ -12,7 +12,7 @@
 //! `mul_add` is exact either way; square roots and divisions are correctly rounded at every
 //! width; the vectorizer does not reorder floating-point sums. Every value the wide version
 //! computes is the baseline's, bit for bit: the `wide_*` unit tests of `sampler::core`,
-//! `sampler::domain`, `sampler::chi2`, `sampler::ks` and the streaming checks `check::stream::{weight, bitcount, rank}` compare each dispatched loop with the
+//! `sampler::domain`, `sampler::chi2`, `sampler::ks` and the streaming checks `check::stream::{weight, bitcount, rank}` and the rank `check::linear` compare each dispatched loop with the
 //! same loop called directly (so built for the baseline); they mean most in an optimized
 //! build, where the loops are vectorized, and `.ci/run` also runs them with `--release`.
 

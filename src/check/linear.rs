@@ -123,7 +123,7 @@ pub fn gf2_rank(rows: &mut [u64], words_per_row: usize, cols: usize) -> usize {
     if w == 4 && nrows == 256 && cols == 256 {
         // The square 256 × 256 of the rank checks: the fixed-width branch-free elimination,
         // four to five times faster than this loop's (the rows are left as they were).
-        return crate::check::stream::rank::rank256(rows) as usize;
+        return rank256(rows) as usize;
     }
     gf2_rank_general(rows, w, cols)
 }
@@ -180,6 +180,63 @@ fn gf2_rank_narrow(rows: &mut [u64], cols: usize) -> usize {
         rank += 1;
     }
     rank
+}
+
+/// The GF(2) rank of a 256×256 matrix (row i is words 4i..4i+4, bit c of a row in word c/64):
+/// Gaussian elimination on fixed-width rows, branch-free below the pivot (a row is xored with
+/// the pivot row under a mask), so the inner loop is four and-xors the compiler vectorizes:
+/// 25–35 µs a random matrix here, against ≈ 130 µs for the general elimination. Same rank as
+/// the general elimination (tested against it); [`gf2_rank`] hands 256 × 256 matrices here.
+pub fn rank256(matrix: &[u64]) -> u32 {
+    crate::cpu::vectorized(Rank256 { matrix })
+}
+
+/// [`rank256`], compiled for the CPU ([`crate::cpu::vectorized`]): a row is one AVX2 register
+/// where the CPU has it, two SSE2 ones on the baseline. Same rank either way.
+struct Rank256<'a> {
+    matrix: &'a [u64],
+}
+
+impl pulp::WithSimd for Rank256<'_> {
+    type Output = u32;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> u32 {
+        rank256_loop(self.matrix)
+    }
+}
+
+#[inline(always)]
+fn rank256_loop(matrix: &[u64]) -> u32 {
+    let mut m = [[0u64; 4]; 256];
+    for (r, c) in m.iter_mut().zip(matrix.chunks_exact(4)) {
+        r.copy_from_slice(c);
+    }
+    let mut rank = 0usize;
+    for col in 0..256 {
+        let (w, b) = (col / 64, col % 64);
+        let Some(p) = (rank..256).find(|&i| (m[i][w] >> b) & 1 == 1) else {
+            continue;
+        };
+        m.swap(rank, p);
+        let pr = m[rank];
+        // The four words of a row computed apart and stored as one: written as a loop over
+        // the words (`row[j] ^= …`), the compiler vectorized across rows instead, with
+        // shuffles, and the elimination took 4–5× as long (130 against 25–35 µs a matrix).
+        for row in &mut m[rank + 1..] {
+            let mask = ((row[w] >> b) & 1).wrapping_neg();
+            *row = [
+                row[0] ^ (pr[0] & mask),
+                row[1] ^ (pr[1] & mask),
+                row[2] ^ (pr[2] & mask),
+                row[3] ^ (pr[3] & mask),
+            ];
+        }
+        rank += 1;
+        if rank == 256 {
+            break;
+        }
+    }
+    rank as u32
 }
 
 /// ln P(rank = ρ) for an m×q matrix of independent fair bits over GF(2) (see the module docs);
@@ -949,5 +1006,58 @@ mod tests {
             let s: f64 = (0..=n).map(|l| linear_complexity_ln_pmf(n, l).exp()).sum();
             assert!((s - 1.0).abs() < 1e-14, "n = {n}: {s}");
         }
+    }
+}
+
+#[cfg(test)]
+mod rank256_tests {
+    use super::*;
+
+    #[test]
+    fn rank256_agrees_with_the_general_elimination() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            x ^ (x >> 29)
+        };
+        for trial in 0..40 {
+            let mut m: Vec<u64> = (0..1024).map(|_| next()).collect();
+            // Make some rows combinations of others, so ranks below 256 are tested too.
+            for k in 0..(trial * 3) {
+                let (a, b, c) = (k % 256, (k * 7 + 1) % 256, (k * 13 + 5) % 256);
+                for j in 0..4 {
+                    m[4 * a + j] = m[4 * b + j] ^ m[4 * c + j];
+                }
+            }
+            let want = gf2_rank_general(&mut m.clone(), 4, 256) as u32;
+            assert_eq!(rank256(&m), want, "trial {trial}");
+        }
+        assert_eq!(rank256(&[0u64; 1024]), 0);
+    }
+
+    #[test]
+    fn wide_rank_matches_the_baseline() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let w: Vec<u64> = (0..1 << 14)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x
+            })
+            .collect();
+        for m in w.chunks_exact(1024) {
+            assert_eq!(rank256(m), rank256_loop(m));
+        }
+        // Two rows copied over others: a deficiency of at least 2.
+        let mut m = w[..1024].to_vec();
+        m.copy_within(0..4, 8);
+        m.copy_within(16..20, 40);
+        let want = gf2_rank_general(&mut m.clone(), 4, 256) as u32;
+        assert!(want <= 254);
+        assert_eq!(rank256(&m), want);
+        assert_eq!(rank256_loop(&m), want);
     }
 }

@@ -89,7 +89,7 @@ impl FoldRank {
         self.fill += 1;
         if self.fill == self.matrix.len() {
             let l = self.l as usize;
-            // (256 × 256, the default, goes to [`rank256`].)
+            // (256 × 256, the default, goes to the fixed-width elimination, `linear::rank256`.)
             let rank = gf2_rank(&mut self.matrix, l / 64, l) as u32;
             let d = self.l - rank;
             self.counts[d.min(3) as usize] += 1;
@@ -322,29 +322,6 @@ impl Accumulator for FoldRank {
     }
 }
 
-/// The GF(2) rank of a 256×256 matrix (row i is words 4i..4i+4, bit c of a row in word c/64):
-/// Gaussian elimination on fixed-width rows, branch-free below the pivot (a row is xored with
-/// the pivot row under a mask), so the inner loop is four and-xors the compiler vectorizes:
-/// 25–35 µs a random matrix here, against ≈ 130 µs for the general elimination. Same rank as
-/// the general elimination (tested against it); [`gf2_rank`] hands 256 × 256 matrices here.
-pub fn rank256(matrix: &[u64]) -> u32 {
-    crate::cpu::vectorized(Rank256 { matrix })
-}
-
-/// [`rank256`], compiled for the CPU ([`crate::cpu::vectorized`]): a row is one AVX2 register
-/// where the CPU has it, two SSE2 ones on the baseline. Same rank either way.
-struct Rank256<'a> {
-    matrix: &'a [u64],
-}
-
-impl pulp::WithSimd for Rank256<'_> {
-    type Output = u32;
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> u32 {
-        rank256_loop(self.matrix)
-    }
-}
-
 /// Pack `k` low bits (`mask`) of each word of `words`, `64/k` words a packed word, the first
 /// lowest, into `packed`; compiled for the CPU ([`crate::cpu::vectorized`]: AVX2 shifts four
 /// lanes by four amounts at once).
@@ -375,46 +352,12 @@ fn pack_loop(words: &[u64], packed: &mut [u64], mask: u64, k: u32) {
     }
 }
 
-#[inline(always)]
-fn rank256_loop(matrix: &[u64]) -> u32 {
-    let mut m = [[0u64; 4]; 256];
-    for (r, c) in m.iter_mut().zip(matrix.chunks_exact(4)) {
-        r.copy_from_slice(c);
-    }
-    let mut rank = 0usize;
-    for col in 0..256 {
-        let (w, b) = (col / 64, col % 64);
-        let Some(p) = (rank..256).find(|&i| (m[i][w] >> b) & 1 == 1) else {
-            continue;
-        };
-        m.swap(rank, p);
-        let pr = m[rank];
-        // The four words of a row computed apart and stored as one: written as a loop over
-        // the words (`row[j] ^= …`), the compiler vectorized across rows instead, with
-        // shuffles, and the elimination took 4–5× as long (130 against 25–35 µs a matrix).
-        for row in &mut m[rank + 1..] {
-            let mask = ((row[w] >> b) & 1).wrapping_neg();
-            *row = [
-                row[0] ^ (pr[0] & mask),
-                row[1] ^ (pr[1] & mask),
-                row[2] ^ (pr[2] & mask),
-                row[3] ^ (pr[3] & mask),
-            ];
-        }
-        rank += 1;
-        if rank == 256 {
-            break;
-        }
-    }
-    rank as u32
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn wide_packing_and_rank_match_the_baseline() {
+    fn wide_packing_matches_the_baseline() {
         let w = crate::check::stream::test_words(1 << 16);
         for k in [1u32, 4, 8, 16, 64] {
             let mask = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
@@ -429,38 +372,5 @@ mod tests {
             pack_loop(&w, &mut b, mask, k);
             assert_eq!(a, b, "k = {k}");
         }
-        for m in w.chunks_exact(1024).take(16) {
-            assert_eq!(rank256(m), rank256_loop(m));
-        }
-        // A matrix of deficiency 2: two rows copied over others.
-        let mut m = w[..1024].to_vec();
-        m.copy_within(0..4, 8);
-        m.copy_within(16..20, 40);
-        assert_eq!(rank256(&m), 254);
-        assert_eq!(rank256_loop(&m), 254);
-    }
-
-    #[test]
-    fn rank256_agrees_with_the_general_elimination() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            x ^ (x >> 29)
-        };
-        for trial in 0..40 {
-            let mut m: Vec<u64> = (0..1024).map(|_| next()).collect();
-            // Make some rows combinations of others, so ranks below 256 are tested too.
-            for k in 0..(trial * 3) {
-                let (a, b, c) = (k % 256, (k * 7 + 1) % 256, (k * 13 + 5) % 256);
-                for j in 0..4 {
-                    m[4 * a + j] = m[4 * b + j] ^ m[4 * c + j];
-                }
-            }
-            let want = crate::check::linear::gf2_rank_general(&mut m.clone(), 4, 256) as u32;
-            assert_eq!(rank256(&m), want, "trial {trial}");
-        }
-        assert_eq!(rank256(&[0u64; 1024]), 0);
     }
 }
