@@ -112,3 +112,27 @@ pub fn words(spec: &str, seed: u64, n: usize) -> Vec<u64> {
     assert_eq!(g.fill_words(&mut v), n);
     v
 }
+
+/// The check `text` (id and parameters) run on the built-in `spec` built from `seed`, at the
+/// check's own size; panics naming the check if it cannot be built or run.
+pub fn run_check(
+    spec: &str,
+    seed: rngharness::generator::Seed,
+    text: &str,
+) -> rngharness::outcome::Outcome {
+    use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
+    let (id, params) = CheckParams::parse(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+    let c = check::build(&id, &params).unwrap_or_else(|e| panic!("{text}: {e}"));
+    let s = rngharness::spec::GeneratorSpec::parse(spec).unwrap();
+    let mut g = s.build(seed).unwrap();
+    let (rngharness::generator::Seed::Exact(v) | rngharness::generator::Seed::Derived(v)) = seed;
+    let mut input = CheckInput {
+        spec: &s,
+        generator: g.as_mut(),
+        seed: Some(v),
+        run_samples: c.words_needed(),
+        bands: rngharness::stats::Bands::default(),
+        progress: &NoProgress,
+    };
+    c.run(&mut input).unwrap_or_else(|e| panic!("{text}: {e}"))
+}

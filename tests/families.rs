@@ -23,18 +23,7 @@ fn build(text: &str) -> Box<dyn Check> {
 
 /// `text` run on `spec` seeded with `seed`.
 pub(crate) fn run(spec: &str, seed: u64, text: &str) -> Outcome {
-    let c = build(text);
-    let s = GeneratorSpec::parse(spec).unwrap();
-    let mut g = s.build(Seed::Derived(seed)).unwrap();
-    let mut input = CheckInput {
-        spec: &s,
-        generator: g.as_mut(),
-        seed: Some(seed),
-        run_samples: c.words_needed(),
-        bands: Bands::default(),
-        progress: &NoProgress,
-    };
-    c.run(&mut input).unwrap_or_else(|e| panic!("{text}: {e}"))
+    crate::common::run_check(spec, Seed::Derived(seed), text)
 }
 
 fn log10_p(o: &Outcome) -> f64 {

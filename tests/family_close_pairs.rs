@@ -13,10 +13,8 @@ use crate::common::words;
 use crate::common::{bin, stderr};
 use crate::families::{assert_additive, assert_shards_merge, run};
 use rngharness::check::close_pairs::{self, Geometry, PairBlocks, Scratch, Search, count_block};
-use rngharness::check::{self, CheckInput, CheckParams, NoProgress};
 use rngharness::generator::Seed;
 use rngharness::outcome::{Outcome, Verdict};
-use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 
 fn log10_tail(o: &Outcome) -> f64 {
@@ -25,19 +23,7 @@ fn log10_tail(o: &Outcome) -> f64 {
 
 /// `text` run on `spec` built with the exact seed `seed` (the words [`words`] gives).
 fn run_exact(spec: &str, seed: u64, text: &str) -> Outcome {
-    let (id, params) = CheckParams::parse(text).unwrap();
-    let c = check::build(&id, &params).unwrap();
-    let s = GeneratorSpec::parse(spec).unwrap();
-    let mut g = s.build(Seed::Exact(seed)).unwrap();
-    let mut input = CheckInput {
-        spec: &s,
-        generator: g.as_mut(),
-        seed: Some(seed),
-        run_samples: c.words_needed(),
-        bands: Bands::default(),
-        progress: &NoProgress,
-    };
-    c.run(&mut input).unwrap()
+    crate::common::run_check(spec, Seed::Exact(seed), text)
 }
 
 #[test]

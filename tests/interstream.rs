@@ -4,27 +4,12 @@
 //! its p-values are uniform, so its false-alarm rate is the bands'.
 
 use rayon::prelude::*;
-use rngharness::check::api::{CheckInput, NoProgress};
-use rngharness::check::{self, CheckParams};
 use rngharness::generator::Seed;
 use rngharness::outcome::{Outcome, Verdict};
-use rngharness::spec::GeneratorSpec;
-use rngharness::stats::{Bands, ecdf, ks};
+use rngharness::stats::{ecdf, ks};
 
 fn run(spec: &str, check: &str, seed: u64) -> Outcome {
-    let (id, params) = CheckParams::parse(check).unwrap();
-    let c = check::build(&id, &params).unwrap();
-    let spec = GeneratorSpec::parse(spec).unwrap();
-    let mut g = spec.build(Seed::Derived(seed)).unwrap();
-    let mut input = CheckInput {
-        spec: &spec,
-        generator: g.as_mut(),
-        seed: Some(seed),
-        run_samples: c.words_needed(),
-        bands: Bands::default(),
-        progress: &NoProgress,
-    };
-    c.run(&mut input).unwrap()
+    crate::common::run_check(spec, Seed::Derived(seed), check)
 }
 
 #[test]

@@ -13,7 +13,6 @@ use rngharness::check::stream::{self, Accumulator};
 use rngharness::check::{autocorrelation, dft, hwd, runs, weight_distribution};
 use rngharness::generator::Seed;
 use rngharness::outcome::Verdict;
-use rngharness::spec::GeneratorSpec;
 use rngharness::stats::Bands;
 use serde_json::Value;
 use std::path::Path;
@@ -572,19 +571,7 @@ fn the_streaming_weight_distribution_passes_good_words_and_fails_known_bad_ones(
 
 /// The fixed check `check` (id and parameters) run on `spec` seeded 7.
 fn fixed_outcome(spec: &str, check: &str) -> rngharness::outcome::Outcome {
-    let (id, params) = rngharness::check::CheckParams::parse(check).unwrap();
-    let c = rngharness::check::build(&id, &params).unwrap();
-    let s = GeneratorSpec::parse(spec).unwrap();
-    let mut g = s.build(Seed::Exact(7)).unwrap();
-    let mut input = rngharness::check::CheckInput {
-        spec: &s,
-        generator: g.as_mut(),
-        seed: Some(7),
-        run_samples: c.words_needed(),
-        bands: Bands::default(),
-        progress: &rngharness::check::NoProgress,
-    };
-    c.run(&mut input).unwrap()
+    crate::common::run_check(spec, Seed::Exact(7), check)
 }
 
 #[test]
