@@ -962,17 +962,7 @@ fn binary_samples(
                     ));
                 }
             }
-            let p = match cols {
-                Columns::Xyz => v,
-                Columns::Xy => [v[0], v[1], 0.0],
-                Columns::X => [v[0], 0.0, 0.0],
-                Columns::ThetaPhi => {
-                    let (st, ct) = v[0].sin_cos();
-                    let (sp, cp) = v[1].sin_cos();
-                    [st * cp, st * sp, ct]
-                }
-                Columns::Auto => unreachable!("resolved above"),
-            };
+            let p = point_of(&v, cols);
             let Some(q) = checked_on_manifold(domain, p) else {
                 let dist = domain.manifold_distance(&p);
                 return Err(Error::stream(
