@@ -484,13 +484,15 @@ impl Grid {
     ) -> (u64, Option<Point>) {
         let mut outside = 0u64;
         let mut first = None;
-        if grid.domain.azimuthal() {
+        let finder = grid.finder();
+        let domain = grid.domain;
+        if domain.azimuthal() {
             az.clear();
             az.resize(pts.len(), 0.0);
             super::domain::azimuth_fractions(pts, az);
             for (p, &b) in pts.iter().zip(az.iter()) {
-                match grid.domain.chart_given_azimuth(p, b) {
-                    Some(ab) => counts[grid.cell_of_chart(ab)] += 1,
+                match domain.chart_given_azimuth(p, b) {
+                    Some(ab) => counts[finder.cell(ab)] += 1,
                     None => {
                         outside += 1;
                         first.get_or_insert(*p);
@@ -500,8 +502,8 @@ impl Grid {
         } else {
             az.clear();
             for p in pts {
-                match grid.domain.chart(p) {
-                    Some(ab) => counts[grid.cell_of_chart(ab)] += 1,
+                match domain.chart(p) {
+                    Some(ab) => counts[finder.cell(ab)] += 1,
                     None => {
                         outside += 1;
                         first.get_or_insert(*p);
@@ -520,17 +522,51 @@ impl Grid {
 
     /// The cell index of chart coordinates (a, b) in [0, 1]².
     #[inline]
-    pub fn cell_of_chart(&self, (a, b): (f64, f64)) -> usize {
-        let na = self.na();
-        // The number of edges ≤ a (as `partition_point(|e| e <= a)`), from the table's
-        // start and a short scan (the edges are sorted).
+    pub fn cell_of_chart(&self, ab: (f64, f64)) -> usize {
+        self.finder().cell(ab)
+    }
+
+    /// The grid's cell search with its tables borrowed.
+    #[inline(always)]
+    fn finder(&self) -> CellFinder<'_> {
+        CellFinder {
+            lookup: self.lookup[..]
+                .try_into()
+                .expect("the lookup table has LOOKUP entries"),
+            edges: &self.a_edges,
+            na: self.na(),
+            nb: self.nb,
+            nb_f: self.nb as f64,
+        }
+    }
+}
+
+/// [`Grid::cell_of_chart`]'s search with the grid's tables as slices and its sizes as
+/// values. Why: in the counting loop, reached through `&Grid`, every table's address and
+/// length was loaded again from memory at each point (the store of a count might have
+/// changed them, as far as the compiler could tell); copied out once they stay in registers,
+/// and the lookup table's fixed length drops its bounds check.
+#[derive(Clone, Copy)]
+struct CellFinder<'g> {
+    lookup: &'g [u32; LOOKUP],
+    edges: &'g [f64],
+    na: usize,
+    nb: usize,
+    nb_f: f64,
+}
+
+impl CellFinder<'_> {
+    /// The cell of (a, b): the number of a edges ≤ a (as `partition_point(|e| e <= a)`),
+    /// from the table's start and a short scan (the edges are sorted), and b's uniform cell.
+    #[inline(always)]
+    fn cell(&self, (a, b): (f64, f64)) -> usize {
         let j = ((a * LOOKUP as f64) as usize).min(LOOKUP - 1);
         let mut c = self.lookup[j] as usize;
-        while c < self.a_edges.len() && self.a_edges[c] <= a {
+        while c < self.edges.len() && self.edges[c] <= a {
             c += 1;
         }
-        let i = c.clamp(1, na) - 1;
-        let k = ((b * self.nb as f64) as usize).min(self.nb - 1);
+        let i = c.clamp(1, self.na) - 1;
+        let k = ((b * self.nb_f) as usize).min(self.nb - 1);
         i * self.nb + k
     }
 }

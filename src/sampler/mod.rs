@@ -22,6 +22,7 @@
 
 pub mod bsdf;
 pub mod chi2;
+pub mod column;
 pub mod controls;
 pub mod core;
 pub mod domain;

@@ -6,14 +6,16 @@
 //! The pass is parallel: the generator (sequential by nature) fills the next chunk of
 //! uniforms while the workers warp, transform, bin and KS-count the current one
 //! ([`collect_points`]), so the points, their order and every count are those of a serial
-//! pass. The columns are kept as the tasks' pieces (allocated and first written by the task
-//! that fills them, so their pages are faulted in on both cores, never zeroed or copied
-//! first), and the KS reads them piece by piece ([`ks::ks_counted`]). (Counting the KS
+//! pass. Each KS column is one store sized for the n points ([`super::column`]: a mapping in
+//! huge pages when large), its ranges handed to the tasks, so a task writes its PIT values in
+//! place (the pages are faulted in on both cores, nothing is copied), and the KS reads the
+//! column in place ([`ks::ks_counted`]). (Counting the KS
 //! buckets inside the pass, while the values are in cache, was tried: the 2 × 256 KiB
 //! count tables evicted the tasks' scratch from L2, and it cost more than the separate
 //! streaming pass.)
 
 use super::chi2::{self, Chi2Result, Grid, Histogram};
+use super::column::Column;
 use super::ks::{self, KsResult};
 use super::weight::{self, WeightResult, WeightTally};
 use super::{Kind, MarginalInfo, Point, Sampler};
@@ -68,8 +70,6 @@ struct Part {
     outside: u64,
     first_outside: Option<Point>,
     weights: Option<WeightTally>,
-    /// The task's piece of every KS column (PIT values, in point order).
-    cols: Vec<Vec<f64>>,
 }
 
 impl Part {
@@ -79,7 +79,6 @@ impl Part {
             outside: 0,
             first_outside: None,
             weights,
-            cols: Vec::new(),
         }
     }
 }
@@ -95,8 +94,8 @@ struct Scratch {
 /// Accumulates points for both tests.
 pub struct Collector {
     marginals: Vec<MarginalInfo>,
-    /// Every KS column as its consecutive pieces.
-    cols: Vec<Vec<Vec<f64>>>,
+    /// Every KS column (in point order).
+    cols: Vec<Column>,
     hist: Option<Histogram>,
     ks: bool,
     /// The weight check of a [`Sampler::weighted`] sampler whose f is known (an empty
@@ -126,7 +125,11 @@ impl Collector {
                 "has more than 8 marginals",
             ));
         }
-        let cols = marginals.iter().map(|_| Vec::new()).collect();
+        let cap = usize::try_from(n).unwrap_or(usize::MAX);
+        let cols = marginals
+            .iter()
+            .map(|_| Column::with_capacity(cap))
+            .collect();
         let hist = if chi2 {
             let (na, nb) =
                 resolution.unwrap_or_else(|| chi2::cell_counts_for(n, &sampler.domain()));
@@ -228,9 +231,18 @@ impl Collector {
         let tally = self.weights;
         let seen = self.seen;
         let domain = sampler.domain();
-        let parts: Vec<Part> = (0..tasks)
+        // Every task's ranges of the KS columns, in task order: the task writes its PIT
+        // values straight into them.
+        let mut ranges: Vec<Vec<&mut [f64]>> = (0..tasks).map(|_| Vec::with_capacity(m)).collect();
+        for c in self.cols.iter_mut().take(m) {
+            for (r, piece) in ranges.iter_mut().zip(c.reserve(count, PART_POINTS)) {
+                r.push(piece);
+            }
+        }
+        let parts: Vec<Part> = ranges
             .into_par_iter()
-            .map_init(Scratch::default, |buf, t| {
+            .enumerate()
+            .map_init(Scratch::default, |buf, (t, mut slices)| {
                 let range = t * PART_POINTS..((t + 1) * PART_POINTS).min(count);
                 let first = seen + range.start as u64;
                 let (pts, ws) = points(range, buf);
@@ -253,15 +265,9 @@ impl Collector {
                         g.count_batch(&pts, &mut part.counts, &mut az);
                 }
                 if m > 0 {
-                    // The task's own pieces, first touched here (in parallel).
-                    let mut cols: Vec<Vec<f64>> = (0..m).map(|_| vec![0.0; pts.len()]).collect();
+                    // The task's ranges of the columns, first touched here (in parallel).
                     let known = (azimuthal && az.len() == pts.len()).then_some(&az[..]);
-                    {
-                        let mut slices: Vec<&mut [f64]> =
-                            cols.iter_mut().map(|c| &mut c[..]).collect();
-                        sampler.pit_into(&pts, known, &mut slices);
-                    }
-                    part.cols = cols;
+                    sampler.pit_into(&pts, known, &mut slices);
                 }
                 buf.az = az;
                 if let Cow::Owned(v) = pts {
@@ -274,10 +280,10 @@ impl Collector {
             })
             .collect();
         self.seen += count as u64;
-        for mut part in parts {
-            for (c, piece) in self.cols.iter_mut().zip(part.cols.drain(..)) {
-                c.push(piece);
-            }
+        for c in self.cols.iter_mut().take(m) {
+            c.commit(count);
+        }
+        for part in parts {
             if let Some(h) = &mut self.hist {
                 for (a, b) in h.counts.iter_mut().zip(&part.counts) {
                     *a += u64::from(*b);
@@ -297,7 +303,7 @@ impl Collector {
     pub fn len(&self) -> u64 {
         match (&self.hist, self.cols.first()) {
             (Some(h), _) => h.total(),
-            (None, Some(c)) => c.iter().map(|p| p.len() as u64).sum(),
+            (None, Some(c)) => c.len() as u64,
             (None, None) => 0,
         }
     }
@@ -336,7 +342,7 @@ impl Collector {
 
 /// The KS test of every column from its pieces (the columns one a worker), bit for bit
 /// [`ks::ks_columns`] of the whole columns.
-fn ks_of_pieces(cols: &[Vec<Vec<f64>>], infos: &[MarginalInfo]) -> Result<KsResult> {
+fn ks_of_pieces(cols: &[Column], infos: &[MarginalInfo]) -> Result<KsResult> {
     use rayon::prelude::*;
     let marginals = cols
         .par_iter()
@@ -344,10 +350,10 @@ fn ks_of_pieces(cols: &[Vec<Vec<f64>>], infos: &[MarginalInfo]) -> Result<KsResu
         .map(|(col, info)| {
             let mut count = vec![0u32; ks::KS_BUCKETS];
             let mut outside = false;
-            for p in col {
+            let pieces = col.pieces();
+            for p in &pieces {
                 outside |= ks::count_buckets(p, &mut count);
             }
-            let pieces: Vec<&[f64]> = col.iter().map(|p| &p[..]).collect();
             ks::ks_counted(&pieces, &count, outside, &info.name, &info.cdf)
         })
         .collect::<Result<Vec<_>>>()?;
