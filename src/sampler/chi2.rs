@@ -490,10 +490,31 @@ impl Grid {
             az.clear();
             az.resize(pts.len(), 0.0);
             super::domain::azimuth_fractions(pts, az);
-            for (p, &b) in pts.iter().zip(az.iter()) {
-                match domain.chart_given_azimuth(p, b) {
-                    Some(ab) => counts[finder.cell(ab)] += 1,
-                    None => {
+            // In blocks: first every point's chart and table indices (no branch, so the
+            // loop runs on vectors), then the lookups and counts.
+            const BLOCK: usize = 256;
+            for (pb, zb) in pts.chunks(BLOCK).zip(az.chunks(BLOCK)) {
+                let mut av = [0.0f64; BLOCK];
+                let mut jv = [0u32; BLOCK];
+                let mut kv = [0u32; BLOCK];
+                let mut inside = [false; BLOCK];
+                // One loop per domain (the domain a constant in each), so none holds a branch.
+                let bufs = (&mut inside[..], &mut av[..], &mut jv[..], &mut kv[..]);
+                match domain {
+                    Domain::Sphere { z_min } => chart_slots(&finder, pb, zb, bufs, |p| {
+                        Domain::Sphere { z_min }.azimuthal_a(p)
+                    }),
+                    Domain::Disk => {
+                        chart_slots(&finder, pb, zb, bufs, |p| Domain::Disk.azimuthal_a(p))
+                    }
+                    _ => chart_slots(&finder, pb, zb, bufs, |p| domain.azimuthal_a(p)),
+                }
+                for (((p, &ok), &a), (&j, &k)) in
+                    pb.iter().zip(&inside).zip(&av).zip(jv.iter().zip(&kv))
+                {
+                    if ok {
+                        counts[finder.a_cell(a, j) * finder.nb + k as usize] += 1;
+                    } else {
                         outside += 1;
                         first.get_or_insert(*p);
                     }
@@ -560,15 +581,66 @@ impl CellFinder<'_> {
     /// from the table's start and a short scan (the edges are sorted), and b's uniform cell.
     #[inline(always)]
     fn cell(&self, (a, b): (f64, f64)) -> usize {
-        let j = ((a * LOOKUP as f64) as usize).min(LOOKUP - 1);
-        let mut c = self.lookup[j] as usize;
+        self.a_cell(a, self.a_slot(a)) * self.nb + self.b_cell(b) as usize
+    }
+
+    /// The lookup table's entry for a: ⌊a·L⌋ clamped to [0, L − 1] (NaN: 0).
+    #[inline(always)]
+    fn a_slot(&self, a: f64) -> u32 {
+        floor_index(a * LOOKUP as f64, (LOOKUP - 1) as f64)
+    }
+
+    /// b's cell: ⌊b·n_b⌋ clamped to [0, n_b − 1] (NaN: 0).
+    #[inline(always)]
+    fn b_cell(&self, b: f64) -> u32 {
+        floor_index(b * self.nb_f, (self.nb - 1) as f64)
+    }
+
+    /// a's cell from its lookup entry `j`: the edges ≤ a counted from the table's start
+    /// with a short scan.
+    #[inline(always)]
+    fn a_cell(&self, a: f64, j: u32) -> usize {
+        let mut c = self.lookup[j as usize % LOOKUP] as usize;
         while c < self.edges.len() && self.edges[c] <= a {
             c += 1;
         }
-        let i = c.clamp(1, self.na) - 1;
-        let k = ((b * self.nb_f) as usize).min(self.nb - 1);
-        i * self.nb + k
+        c.clamp(1, self.na) - 1
     }
+}
+
+/// The first phase of [`Grid::count_batch`]'s blocks on spheres and the disk: every point's
+/// inside flag and chart a (`chart_a`), a's lookup entry and b's cell from the azimuth
+/// fractions `az`, in one loop without a branch (it runs on vectors).
+#[inline(always)]
+fn chart_slots(
+    finder: &CellFinder<'_>,
+    pts: &[Point],
+    az: &[f64],
+    (inside, av, jv, kv): (&mut [bool], &mut [f64], &mut [u32], &mut [u32]),
+    chart_a: impl Fn(&Point) -> (bool, f64),
+) {
+    for ((p, &b), ((ok, a), (j, k))) in pts.iter().zip(az).zip(
+        inside
+            .iter_mut()
+            .zip(av.iter_mut())
+            .zip(jv.iter_mut().zip(kv.iter_mut())),
+    ) {
+        let (o, x) = chart_a(p);
+        *ok = o;
+        *a = x;
+        *j = finder.a_slot(x);
+        *k = finder.b_cell(b);
+    }
+}
+
+/// ⌊x⌋ clamped to [0, hi] (NaN: 0) for hi < 2^31, as `(x as usize).min(hi)` gives it, by
+/// arithmetic that runs on vectors: clamped, floored, and read from the bits of ⌊x⌋ + 2^52
+/// (exact for integers below 2^52, whose value then fills the low mantissa bits).
+#[inline(always)]
+fn floor_index(x: f64, hi: f64) -> u32 {
+    const MAGIC: f64 = 4_503_599_627_370_496.0; // 2^52
+    let v = x.max(0.0).min(hi).floor() + MAGIC;
+    (v.to_bits() - MAGIC.to_bits()) as u32
 }
 
 /// [`Grid::count_batch`]'s loop, compiled for the CPU ([`crate::cpu::vectorized`]).
@@ -845,6 +917,41 @@ pub fn chi2_test_checked(
 #[cfg(test)]
 mod wide_tests {
     use super::*;
+
+    /// [`floor_index`] is `(x as usize).min(hi)` (the saturating conversion) wherever the
+    /// cell search uses it: x from a coordinate in [0, 1] times a table size, and the odd
+    /// values around it (NaN, negative, ±0, integers and the floats just below them, values
+    /// past hi, infinities).
+    #[test]
+    fn floor_index_is_the_saturating_conversion() {
+        let mut xs = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.0,
+            f64::MIN_POSITIVE,
+            1e300,
+        ];
+        for k in 0..=40 {
+            let v = k as f64;
+            xs.extend([v, v.next_down(), v.next_up(), v + 0.5]);
+        }
+        for i in 0..100_000 {
+            let u = (i as f64 * 0.618_033_988_749_895).fract();
+            xs.extend([u * LOOKUP as f64, u * 36.0, u * 256.0]);
+        }
+        for hi in [0usize, 1, 35, 255, LOOKUP - 1] {
+            for &x in &xs {
+                assert_eq!(
+                    floor_index(x, hi as f64) as usize,
+                    (x as usize).min(hi),
+                    "x = {x:e}, hi = {hi}"
+                );
+            }
+        }
+    }
 
     /// [`Grid::count_batch`] through `crate::cpu::vectorized` and its loop compiled for the
     /// baseline target give the same counts, azimuths and outside points, on a hemisphere

@@ -232,6 +232,29 @@ impl Domain {
         }
     }
 
+    /// On a sphere or the disk, whether `p` is inside and its chart a coordinate, as
+    /// [`Domain::chart_given_azimuth`] gives them (a is meaningless outside), computed
+    /// without a branch so that a loop of it runs on vectors; on the other domains
+    /// [`Domain::chart`]'s.
+    #[inline(always)]
+    pub fn azimuthal_a(&self, p: &Point) -> (bool, f64) {
+        match *self {
+            Domain::Sphere { z_min } => {
+                // z is never NaN (min with 1 drops a NaN), so ≥ is the negated <.
+                let z = p[2].min(1.0);
+                let inside = z >= z_min - SUPPORT_TOLERANCE;
+                (inside, (z.max(z_min) - z_min) / (1.0 - z_min))
+            }
+            Domain::Disk => {
+                let r2 = p[0] * p[0] + p[1] * p[1];
+                // A NaN r² is not > the limit: inside, as in `chart_given_azimuth`.
+                let inside = r2 <= 1.0 + SUPPORT_TOLERANCE || r2.is_nan();
+                (inside, r2.min(1.0))
+            }
+            _ => self.chart(p).map_or((false, 0.0), |(a, _)| (true, a)),
+        }
+    }
+
     /// The chart coordinates (a, b) of a point; `None` when the point is outside the domain
     /// (below the cap, outside the disk or the triangle). Points are assumed to be on the
     /// manifold (see [`Domain::manifold_distance`]).
