@@ -224,13 +224,10 @@ impl Collector {
         let grid = self.hist.as_ref().map(|h| &h.grid);
         let cells = self.hist.as_ref().map_or(0, |h| h.counts.len());
         let tasks = count.div_ceil(PART_POINTS);
-        let azimuthal = matches!(
-            grid.map(|g| g.domain),
-            Some(super::Domain::Sphere { .. } | super::Domain::Disk)
-        );
         let tally = self.weights;
         let seen = self.seen;
         let domain = sampler.domain();
+        let azimuthal = domain.azimuthal();
         // Every task's ranges of the KS columns, in task order: the task writes its PIT
         // values straight into them.
         let mut ranges: Vec<Vec<&mut [f64]>> = (0..tasks).map(|_| Vec::with_capacity(m)).collect();
@@ -263,6 +260,11 @@ impl Collector {
                 if let Some(g) = grid {
                     (part.outside, part.first_outside) =
                         g.count_batch(&pts, &mut part.counts, &mut az);
+                } else if m > 0 && azimuthal {
+                    // KS alone: the azimuths in one batch all the same (the vectorized
+                    // form, not the per-point one inside the PIT).
+                    az.resize(pts.len(), 0.0);
+                    super::domain::azimuth_fractions(&pts, &mut az);
                 }
                 if m > 0 {
                     // The task's ranges of the columns, first touched here (in parallel).
