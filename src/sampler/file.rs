@@ -36,6 +36,7 @@
 //! fail, since the claimed pdf cannot produce it. Directions are renormalized to unit length.
 
 use super::domain::{Domain, MANIFOLD_TOLERANCE, Point};
+use super::store::Points;
 use crate::{Error, Result};
 
 /// Which columns a sample file has.
@@ -106,8 +107,8 @@ struct LineState {
 /// column.
 #[derive(Debug, Clone, Default)]
 pub struct Samples {
-    /// The points.
-    pub points: Vec<Point>,
+    /// The points (in huge pages when many: [`super::store`]).
+    pub points: Points,
     /// The weight of each point (BSDF-style samples), if the file has them.
     pub weights: Option<Vec<f64>>,
 }
@@ -124,7 +125,7 @@ pub fn parse_samples(
     domain: &Domain,
     columns: Columns,
 ) -> Result<Vec<Point>> {
-    parse_weighted_samples(text, source, domain, columns, false).map(|s| s.points)
+    parse_weighted_samples(text, source, domain, columns, false).map(|s| s.points.to_vec())
 }
 
 /// [`parse_samples`] with weights: the last field of every line is the sample's weight when
@@ -163,6 +164,10 @@ struct TextParser<'a> {
     /// The number of the next line.
     line: usize,
     points: Samples,
+    /// The chunks' buffers, reused from block to block: fresh ones each block were faulted
+    /// in page by page again (the allocator hands large freed blocks back to the system),
+    /// half the reader's page faults.
+    pool: Vec<Samples>,
 }
 
 impl<'a> TextParser<'a> {
@@ -178,6 +183,7 @@ impl<'a> TextParser<'a> {
             },
             line: 1,
             points: Samples::default(),
+            pool: Vec::new(),
         }
     }
 
@@ -198,6 +204,7 @@ impl<'a> TextParser<'a> {
         let (source, domain) = (self.source, self.domain);
         let st = &mut self.st;
         let points = &mut self.points;
+        let pool = &mut self.pool;
         fn utf8(b: &[u8], at: usize) -> std::result::Result<&str, Fed> {
             std::str::from_utf8(b).map_err(|e| Fed::Utf8(at + e.valid_up_to()))
         }
@@ -239,15 +246,22 @@ impl<'a> TextParser<'a> {
         // reported, else the first that fails to parse is parsed again from its true first
         // line (the lines of the chunks before it, all parsed, are known), so the error
         // names the line a sequential parse would.
-        let parsed: Vec<std::result::Result<(Samples, usize), Fed>> = cuts
+        if pool.len() < cuts.len() - 1 {
+            pool.resize_with(cuts.len() - 1, Samples::default);
+        }
+        let parsed: Vec<std::result::Result<usize, Fed>> = cuts
             .par_windows(2)
-            .map(|w| {
+            .zip(pool.par_iter_mut())
+            .map(|(w, out)| {
                 let c = utf8(&rest[w[0]..w[1]], head + w[0])?;
+                out.points.clear();
+                out.weights = None;
                 crate::cpu::vectorized(ParseChunk {
                     text: c,
                     source,
                     domain,
                     st,
+                    out,
                 })
                 .map_err(Fed::Parse)
             })
@@ -256,8 +270,8 @@ impl<'a> TextParser<'a> {
             return Err(Fed::Utf8(at));
         }
         let mut l = self.line;
-        for (r, w) in parsed.into_iter().zip(cuts.windows(2)) {
-            let (r, lines) = match r {
+        for ((r, w), out) in parsed.into_iter().zip(cuts.windows(2)).zip(pool.iter()) {
+            let lines = match r {
                 Ok(r) => r,
                 Err(e) => {
                     let c = utf8(&rest[w[0]..w[1]], head + w[0])?;
@@ -269,9 +283,12 @@ impl<'a> TextParser<'a> {
                 }
             };
             l += lines;
-            points.points.extend(r.points);
-            if let Some(w) = r.weights {
-                points.weights.get_or_insert_with(Vec::new).extend(w);
+            points.points.extend_from_slice(&out.points);
+            if let Some(w) = &out.weights {
+                points
+                    .weights
+                    .get_or_insert_with(Vec::new)
+                    .extend_from_slice(w);
             }
         }
         self.line = l;
@@ -289,24 +306,23 @@ impl<'a> TextParser<'a> {
 }
 
 /// A chunk of sample text parsed as if it began at line 1, with the lines before it having
-/// fixed `st`, compiled for the CPU ([`crate::cpu::vectorized`]): the points and the lines.
+/// fixed `st`, compiled for the CPU ([`crate::cpu::vectorized`]): the points (into `out`,
+/// empty) and the lines.
 struct ParseChunk<'a> {
     text: &'a str,
     source: &'a str,
     domain: &'a Domain,
     st: LineState,
+    out: &'a mut Samples,
 }
 
 impl pulp::WithSimd for ParseChunk<'_> {
-    type Output = Result<(Samples, usize)>;
+    type Output = Result<usize>;
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
         let mut st = self.st;
-        let mut v = Samples {
-            points: Vec::with_capacity(self.text.len() / 40),
-            weights: None,
-        };
-        parse_lines(self.text, 1, self.source, self.domain, &mut st, &mut v).map(|l| (v, l))
+        self.out.points.reserve(self.text.len() / 40);
+        parse_lines(self.text, 1, self.source, self.domain, &mut st, self.out)
     }
 }
 
@@ -621,11 +637,7 @@ fn parse_line(
 /// Read and parse a sample file: NumPy `.npy` (by its magic bytes), raw little-endian
 /// `f32`/`f64` (by the extension `.f32`/`.f64`), else text. Weights, if the file has them,
 /// are dropped (see [`read_weighted_samples`]).
-pub fn read_samples(
-    path: &std::path::Path,
-    domain: &Domain,
-    columns: Columns,
-) -> Result<Vec<Point>> {
+pub fn read_samples(path: &std::path::Path, domain: &Domain, columns: Columns) -> Result<Points> {
     read_weighted_samples(path, domain, columns, false).map(|s| s.points)
 }
 
@@ -984,7 +996,7 @@ fn binary_samples(
     // reported, as a serial pass would.
     use rayon::prelude::*;
     let n = data.len() / row;
-    let mut points: Vec<Point> = vec![[0.0; 3]; n];
+    let mut points = Points::zeroed(n);
     let mut weights = vec![0.0f64; if weighted { n } else { 0 }];
     let blocks = data
         .par_chunks(row * BINARY_ROWS_PER_TASK)
@@ -1012,7 +1024,7 @@ fn binary_samples(
 const BINARY_ROWS_PER_TASK: usize = 1 << 14;
 
 /// The samples read, or an error naming `source` when there are too few for the tests.
-fn enough(points: Vec<[f64; 3]>, source: &str) -> Result<Vec<[f64; 3]>> {
+fn enough(points: Points, source: &str) -> Result<Points> {
     if (points.len() as u64) < super::chi2::MIN_SAMPLES {
         return Err(Error::stream(
             source,

@@ -22,7 +22,6 @@
 
 pub mod bsdf;
 pub mod chi2;
-pub mod column;
 pub mod controls;
 pub mod core;
 pub mod domain;
@@ -34,6 +33,7 @@ pub mod plots;
 pub mod registry;
 pub mod run;
 pub mod samples;
+pub mod store;
 pub mod table;
 pub mod trig;
 pub mod warps;

@@ -6,7 +6,7 @@
 //! The pass is parallel: the generator (sequential by nature) fills the next chunk of
 //! uniforms while the workers warp, transform, bin and KS-count the current one
 //! ([`collect_points`]), so the points, their order and every count are those of a serial
-//! pass. Each KS column is one store sized for the n points ([`super::column`]: a mapping in
+//! pass. Each KS column is one store sized for the n points ([`super::store`]: a mapping in
 //! huge pages when large), its ranges handed to the tasks, so a task writes its PIT values in
 //! place (the pages are faulted in on both cores, nothing is copied), and the KS reads the
 //! column in place ([`ks::ks_counted`]). (Counting the KS
@@ -15,8 +15,8 @@
 //! streaming pass.)
 
 use super::chi2::{self, Chi2Result, Grid, Histogram};
-use super::column::Column;
 use super::ks::{self, KsResult};
+use super::store::Column;
 use super::weight::{self, WeightResult, WeightTally};
 use super::{Kind, MarginalInfo, Point, Sampler};
 use crate::generator::Generator;
